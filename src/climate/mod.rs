@@ -1,0 +1,1 @@
+//! Climate presets, ambient temperature and daylight (pure, no IO).

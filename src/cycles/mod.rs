@@ -1,0 +1,1 @@
+//! Drive cycles: loading, composition, statistics.

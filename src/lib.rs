@@ -1,0 +1,6 @@
+//! evsweep: real-world energy consumption and range of electric vehicles.
+#![warn(missing_docs)]
+
+pub mod climate;
+pub mod cycles;
+pub mod model;

@@ -1,0 +1,1 @@
+//! Permanent-magnet motor: torque envelope and efficiency field (MODEL.md §5).

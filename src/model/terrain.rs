@@ -1,0 +1,1 @@
+//! Terrain: flat, seeded hilly profile, user profile (MODEL.md §3).
