@@ -4,3 +4,4 @@
 pub mod climate;
 pub mod cycles;
 pub mod model;
+pub mod rng;

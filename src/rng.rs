@@ -1,0 +1,1 @@
+//! Portable, seeded random numbers and stable hashing (no OS or thread-local source).
