@@ -5,8 +5,14 @@
 //! - motor torque > 0 motors, < 0 generates;
 //! - battery (DC) power > 0 discharges the battery, < 0 charges it.
 
+pub mod accessories;
+pub mod battery;
+pub mod driveline;
+pub mod forces;
+pub mod inverter;
 pub mod motor;
 pub mod terrain;
+pub mod tire;
 
 use std::fmt;
 
@@ -29,7 +35,11 @@ pub struct ParamError {
 
 impl ParamError {
     /// Builds an error for `field` with `value` and the `allowed` range.
-    pub fn new(field: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
+    pub fn new(
+        field: impl Into<String>,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
         Self {
             field: field.into(),
             value: value.to_string(),

@@ -1,0 +1,295 @@
+//! Accessories by ambient temperature and daylight (MODEL.md §8), and the
+//! **Extension** cabin climate model that replaces the air-conditioning line.
+
+use super::ParamError;
+use serde::{Deserialize, Serialize};
+
+/// Accessory ratings as in the vehicle file's `[accessories]` section, kW.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AccessoryParams {
+    /// Air conditioning, kW (0.90); scaled 0.25 at ≤ 20 °C to 1.00 at ≥ 35 °C.
+    pub air_conditioning_kw: f64,
+    /// Seat heating, kW (0.25); scaled 1.00 at ≤ 0 °C to 0 at ≥ 25 °C.
+    pub seat_heating_kw: f64,
+    /// Instruments, kW (0.15); 0.5 by day, 1.0 by night.
+    pub instruments_kw: f64,
+    /// Lighting, kW (0.30); 0.5 by day, 1.0 by night.
+    pub lighting_kw: f64,
+    /// Servo steering, kW (truck 0.75; car 0.25, a **Decision** of MODEL.md §8).
+    pub servo_steering_kw: f64,
+}
+
+/// How the cabin is heated (extension).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CabinHeater {
+    /// Resistive PTC heater, COP 1.
+    Ptc,
+    /// Heat pump: COP linear from 1.5 at −10 °C to 3.0 at +10 °C, clamped; PTC below −15 °C.
+    HeatPump,
+}
+
+/// **Extension:** cabin climate parameters (`[cabin]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CabinParams {
+    /// Heat transfer coefficient of the cabin, W/K (car 100, truck cab 150).
+    pub ua_wpk: f64,
+    /// Heating set point, °C (20): heating runs below it.
+    pub heating_setpoint_c: f64,
+    /// Cooling runs above this ambient temperature, °C (24).
+    pub cooling_above_c: f64,
+    /// Cooling set point, °C (22).
+    pub cooling_setpoint_c: f64,
+    /// Solar gain while cooling, kW (0.3).
+    pub solar_gain_kw: f64,
+    /// Cooling COP (2.5).
+    pub cooling_cop: f64,
+    /// Blower power whenever heating or cooling runs, kW (0.15).
+    pub blower_kw: f64,
+    /// Heater type (`ptc` default, or `heat_pump`).
+    pub heater: CabinHeater,
+}
+
+/// Accessory loads of one step, W (all DC loads on the battery).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AccessoryPower {
+    /// Air conditioning (2021 model) or cabin cooling (extension), W.
+    pub air_conditioning_w: f64,
+    /// Seat heating, W.
+    pub seat_heating_w: f64,
+    /// Instruments, W.
+    pub instruments_w: f64,
+    /// Lighting, W.
+    pub lighting_w: f64,
+    /// Servo steering, W.
+    pub servo_steering_w: f64,
+    /// Cabin heating, W (extension; 0 in the 2021 model).
+    pub cabin_heating_w: f64,
+    /// Blower, W (extension).
+    pub blower_w: f64,
+}
+
+impl AccessoryPower {
+    /// Sum of all accessory loads, W.
+    #[inline]
+    pub fn total_w(&self) -> f64 {
+        self.air_conditioning_w
+            + self.seat_heating_w
+            + self.instruments_w
+            + self.lighting_w
+            + self.servo_steering_w
+            + self.cabin_heating_w
+            + self.blower_w
+    }
+}
+
+/// Validated accessory model (W inside).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Accessories {
+    ac_w: f64,
+    seat_w: f64,
+    instruments_w: f64,
+    lighting_w: f64,
+    servo_w: f64,
+    cabin: Option<CabinParams>,
+}
+
+/// Air-conditioning scaling: 0.25 at ≤ 20 °C rising linearly to 1.00 at ≥ 35 °C.
+#[inline]
+pub fn ac_scale(ambient_c: f64) -> f64 {
+    0.25 + 0.75 * ((ambient_c - 20.0) / 15.0).clamp(0.0, 1.0)
+}
+
+/// Seat-heating scaling: 1.00 at ≤ 0 °C falling linearly to 0 at ≥ 25 °C.
+#[inline]
+pub fn seat_scale(ambient_c: f64) -> f64 {
+    (1.0 - ambient_c / 25.0).clamp(0.0, 1.0)
+}
+
+/// Heat-pump COP at ambient temperature: linear 1.5 at −10 °C to 3.0 at
+/// +10 °C, clamped to that range; 1 (PTC) below −15 °C.
+#[inline]
+pub fn heat_pump_cop(ambient_c: f64) -> f64 {
+    if ambient_c < -15.0 {
+        1.0
+    } else {
+        (1.5 + 1.5 * (ambient_c + 10.0) / 20.0).clamp(1.5, 3.0)
+    }
+}
+
+impl Accessories {
+    /// Validates the ratings; `cabin` switches the extension cabin model on.
+    pub fn new(p: &AccessoryParams, cabin: Option<&CabinParams>) -> Result<Self, ParamError> {
+        for (name, v) in [
+            ("air_conditioning_kw", p.air_conditioning_kw),
+            ("seat_heating_kw", p.seat_heating_kw),
+            ("instruments_kw", p.instruments_kw),
+            ("lighting_kw", p.lighting_kw),
+            ("servo_steering_kw", p.servo_steering_kw),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ParamError::new(format!("accessories.{name}"), v, ">= 0"));
+            }
+        }
+        if let Some(c) = cabin {
+            for (name, v) in [
+                ("ua_wpk", c.ua_wpk),
+                ("solar_gain_kw", c.solar_gain_kw),
+                ("blower_kw", c.blower_kw),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(ParamError::new(format!("cabin.{name}"), v, ">= 0"));
+                }
+            }
+            if !(c.cooling_cop.is_finite() && c.cooling_cop > 0.0) {
+                return Err(ParamError::new("cabin.cooling_cop", c.cooling_cop, "> 0"));
+            }
+            if !(c.cooling_above_c >= c.heating_setpoint_c) {
+                return Err(ParamError::new(
+                    "cabin.cooling_above_c",
+                    c.cooling_above_c,
+                    format!(">= heating_setpoint_c ({})", c.heating_setpoint_c),
+                ));
+            }
+        }
+        Ok(Self {
+            ac_w: p.air_conditioning_kw * 1e3,
+            seat_w: p.seat_heating_kw * 1e3,
+            instruments_w: p.instruments_kw * 1e3,
+            lighting_w: p.lighting_kw * 1e3,
+            servo_w: p.servo_steering_kw * 1e3,
+            cabin: cabin.cloned(),
+        })
+    }
+
+    /// All accessories switched off (type-approval bench conditions).
+    pub fn off() -> Self {
+        Self {
+            ac_w: 0.0,
+            seat_w: 0.0,
+            instruments_w: 0.0,
+            lighting_w: 0.0,
+            servo_w: 0.0,
+            cabin: None,
+        }
+    }
+
+    /// Accessory loads at ambient temperature `ambient_c`, by day or night.
+    #[inline]
+    pub fn power(&self, ambient_c: f64, daylight: bool) -> AccessoryPower {
+        let day_night = if daylight { 0.5 } else { 1.0 };
+        let mut out = AccessoryPower {
+            air_conditioning_w: self.ac_w * ac_scale(ambient_c),
+            seat_heating_w: self.seat_w * seat_scale(ambient_c),
+            instruments_w: self.instruments_w * day_night,
+            lighting_w: self.lighting_w * day_night,
+            servo_steering_w: self.servo_w,
+            cabin_heating_w: 0.0,
+            blower_w: 0.0,
+        };
+        if let Some(c) = &self.cabin {
+            // The cabin model replaces the air-conditioning line.
+            out.air_conditioning_w = 0.0;
+            if ambient_c < c.heating_setpoint_c {
+                let heat_w = c.ua_wpk * (c.heating_setpoint_c - ambient_c);
+                let cop = match c.heater {
+                    CabinHeater::Ptc => 1.0,
+                    CabinHeater::HeatPump => heat_pump_cop(ambient_c),
+                };
+                out.cabin_heating_w = heat_w / cop;
+                out.blower_w = c.blower_kw * 1e3;
+            } else if ambient_c > c.cooling_above_c {
+                let heat_w = c.ua_wpk * (ambient_c - c.cooling_setpoint_c) + c.solar_gain_kw * 1e3;
+                out.air_conditioning_w = heat_w / c.cooling_cop;
+                out.blower_w = c.blower_kw * 1e3;
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn truck() -> AccessoryParams {
+        AccessoryParams {
+            air_conditioning_kw: 0.9,
+            seat_heating_kw: 0.25,
+            instruments_kw: 0.15,
+            lighting_kw: 0.3,
+            servo_steering_kw: 0.75,
+        }
+    }
+
+    fn cabin(heater: CabinHeater) -> CabinParams {
+        CabinParams {
+            ua_wpk: 150.0,
+            heating_setpoint_c: 20.0,
+            cooling_above_c: 24.0,
+            cooling_setpoint_c: 22.0,
+            solar_gain_kw: 0.3,
+            cooling_cop: 2.5,
+            blower_kw: 0.15,
+            heater,
+        }
+    }
+
+    #[test]
+    fn scalings() {
+        assert_relative_eq!(ac_scale(10.0), 0.25);
+        assert_relative_eq!(ac_scale(27.5), 0.625);
+        assert_relative_eq!(ac_scale(40.0), 1.0);
+        assert_relative_eq!(seat_scale(-5.0), 1.0);
+        assert_relative_eq!(seat_scale(12.5), 0.5);
+        assert_relative_eq!(seat_scale(30.0), 0.0);
+        assert_relative_eq!(heat_pump_cop(-20.0), 1.0);
+        assert_relative_eq!(heat_pump_cop(-12.0), 1.5);
+        assert_relative_eq!(heat_pump_cop(0.0), 2.25);
+        assert_relative_eq!(heat_pump_cop(15.0), 3.0);
+    }
+
+    #[test]
+    fn winter_night_and_summer_day() {
+        let a = Accessories::new(&truck(), None).unwrap();
+        let p = a.power(-1.0, false);
+        assert_relative_eq!(
+            p.total_w(),
+            225.0 + 250.0 + 150.0 + 300.0 + 750.0,
+            epsilon = 1e-9
+        );
+        let p = a.power(27.5, true);
+        assert_relative_eq!(
+            p.total_w(),
+            562.5 + 250.0 * (1.0 - 27.5 / 25.0_f64).max(0.0) + 75.0 + 150.0 + 750.0,
+            epsilon = 1e-9
+        );
+    }
+
+    #[test]
+    fn cabin_extension_replaces_ac() {
+        let a = Accessories::new(&truck(), Some(&cabin(CabinHeater::Ptc))).unwrap();
+        let p = a.power(0.0, true);
+        assert_eq!(p.air_conditioning_w, 0.0);
+        assert_relative_eq!(p.cabin_heating_w, 150.0 * 20.0);
+        assert_relative_eq!(p.blower_w, 150.0);
+        let hp = Accessories::new(&truck(), Some(&cabin(CabinHeater::HeatPump))).unwrap();
+        assert_relative_eq!(
+            hp.power(0.0, true).cabin_heating_w,
+            3000.0 / 2.25,
+            epsilon = 1e-9
+        );
+        // 30 °C: (150·8 + 300)/2.5 = 600 W
+        assert_relative_eq!(
+            a.power(30.0, true).air_conditioning_w,
+            600.0,
+            epsilon = 1e-9
+        );
+        // between 20 and 24 °C neither runs
+        let p = a.power(22.0, true);
+        assert_eq!(p.cabin_heating_w + p.air_conditioning_w + p.blower_w, 0.0);
+    }
+}

@@ -1,0 +1,372 @@
+//! LiFePO₄ battery: voltage model, energy accounting, power limits and the
+//! thermal model (MODEL.md §7).
+//!
+//! Sign convention: DC power `p_w > 0` discharges the battery, `< 0` charges it.
+//! "Stored energy" is counted at nominal voltage; SoC = stored / rated energy.
+
+use super::ParamError;
+use serde::{Deserialize, Serialize};
+
+/// Parameters of the normalised voltage model `v(c;T)` (MODEL.md §7).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VoltageParams {
+    /// Reference temperature T0, °C (20): f1, f2 saturate at and above it.
+    pub t0_c: f64,
+    /// p1 (0.9).
+    pub p1: f64,
+    /// p2 (0.056).
+    pub p2: f64,
+    /// p3 (1.13).
+    pub p3: f64,
+    /// p4 (0.0805).
+    pub p4: f64,
+    /// p5 (0.05).
+    pub p5: f64,
+    /// p6 (0.5).
+    pub p6: f64,
+    /// p7 (15): an odd integer exponent, evaluated as an integer power.
+    pub p7: i32,
+    /// p8 (1.5).
+    pub p8: f64,
+    /// p9 (1.5).
+    pub p9: f64,
+    /// p10 (0.2).
+    pub p10: f64,
+}
+
+impl Default for VoltageParams {
+    fn default() -> Self {
+        Self {
+            t0_c: 20.0,
+            p1: 0.9,
+            p2: 0.056,
+            p3: 1.13,
+            p4: 0.0805,
+            p5: 0.05,
+            p6: 0.5,
+            p7: 15,
+            p8: 1.5,
+            p9: 1.5,
+            p10: 0.2,
+        }
+    }
+}
+
+impl VoltageParams {
+    /// Normalised cell voltage (voltage / rated voltage) at discharged
+    /// fraction `c = 1 − SoC` and battery temperature `temp_c`:
+    /// `v = f1·exp(−((c+p5)/(p6·f2) − 1)^p7) + p10/(c + p5 + p8·f2)^p9`.
+    #[inline]
+    pub fn voltage(&self, c: f64, temp_c: f64) -> f64 {
+        let (f1, f2) = if temp_c < self.t0_c {
+            let x = (temp_c - self.t0_c) / self.t0_c;
+            (self.p1 * (1.0 + self.p2 * x), self.p3 * (1.0 + self.p4 * x))
+        } else {
+            (self.p1, self.p3)
+        };
+        let inner = (c + self.p5) / (self.p6 * f2) - 1.0;
+        let base = c + self.p5 + self.p8 * f2;
+        // p9 = 1.5 in the source: x^1.5 = x·√x is exact and much cheaper than powf.
+        let tail = if self.p9 == 1.5 {
+            base * base.sqrt()
+        } else {
+            base.powf(self.p9)
+        };
+        f1 * (-inner.powi(self.p7)).exp() + self.p10 / tail
+    }
+}
+
+/// Battery parameters as in the vehicle file's `[battery]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BatteryParams {
+    /// Rated capacity, kWh (car 60, truck 120).
+    pub capacity_kwh: f64,
+    /// Bottom of the SoC window, fraction (0.05).
+    pub soc_min: f64,
+    /// Top of the SoC window, fraction (0.95): charging stops here.
+    pub soc_max: f64,
+    /// Gravimetric energy density, Wh/kg (200): battery mass = capacity / density.
+    pub energy_density_whpkg: f64,
+    /// Discharge efficiency, fraction (0.95).
+    pub discharge_efficiency: f64,
+    /// Charge efficiency, fraction (0.95).
+    pub charge_efficiency: f64,
+    /// Maximum discharge C-rate, 1/h (1.5): `P_max = c·E_rated/1 h` on the DC side.
+    pub max_discharge_c_rate_per_h: f64,
+    /// Maximum charge C-rate, 1/h (1.5).
+    pub max_charge_c_rate_per_h: f64,
+    /// Specific heat capacity of the pack, J/(kg·K) (400, the source's figure).
+    pub heat_capacity_jpkgk: f64,
+    /// Passive thermal conductance to ambient, W/K (0: the source has no cooling term).
+    pub thermal_conductance_wpk: f64,
+    /// Power of the en-route resistive heater, kW (3).
+    pub heater_power_kw: f64,
+    /// Largest preheating step, K (15).
+    pub max_preheat_k: f64,
+    /// **Extension** (battery thermal management): cooling starts above this temperature, °C (35).
+    pub cooling_threshold_c: f64,
+    /// **Extension**: coefficient of performance of the pack cooling (2.5).
+    pub cooling_cop: f64,
+    /// Voltage model.
+    pub voltage: VoltageParams,
+}
+
+/// The validated battery.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Battery {
+    /// Rated energy, J.
+    pub rated_j: f64,
+    /// Bottom of the SoC window.
+    pub soc_min: f64,
+    /// Top of the SoC window.
+    pub soc_max: f64,
+    /// Pack mass, kg.
+    pub mass_kg: f64,
+    /// Discharge efficiency.
+    pub eta_discharge: f64,
+    /// Charge efficiency.
+    pub eta_charge: f64,
+    /// DC discharge power limit, W.
+    pub max_discharge_w: f64,
+    /// DC charge power limit, W (positive number).
+    pub max_charge_w: f64,
+    /// Heat capacity of the pack, J/K (`m·c_p`).
+    pub heat_capacity_jpk: f64,
+    /// Passive conductance, W/K.
+    pub conductance_wpk: f64,
+    /// En-route heater power, W.
+    pub heater_w: f64,
+    /// Largest preheat, K.
+    pub max_preheat_k: f64,
+    /// Cooling threshold, °C (extension).
+    pub cooling_threshold_c: f64,
+    /// Cooling COP (extension).
+    pub cooling_cop: f64,
+    /// Voltage model.
+    pub voltage: VoltageParams,
+}
+
+fn positive(field: &str, v: f64) -> Result<(), ParamError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(format!("battery.{field}"), v, "> 0"))
+    }
+}
+
+fn fraction(field: &str, v: f64) -> Result<(), ParamError> {
+    if v > 0.0 && v <= 1.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(format!("battery.{field}"), v, "0 < x <= 1"))
+    }
+}
+
+impl Battery {
+    /// Validates the parameters.
+    pub fn new(p: &BatteryParams) -> Result<Self, ParamError> {
+        positive("capacity_kwh", p.capacity_kwh)?;
+        positive("energy_density_whpkg", p.energy_density_whpkg)?;
+        positive("max_discharge_c_rate_per_h", p.max_discharge_c_rate_per_h)?;
+        positive("max_charge_c_rate_per_h", p.max_charge_c_rate_per_h)?;
+        positive("heat_capacity_jpkgk", p.heat_capacity_jpkgk)?;
+        positive("cooling_cop", p.cooling_cop)?;
+        fraction("discharge_efficiency", p.discharge_efficiency)?;
+        fraction("charge_efficiency", p.charge_efficiency)?;
+        if !(0.0..1.0).contains(&p.soc_min) {
+            return Err(ParamError::new(
+                "battery.soc_min",
+                p.soc_min,
+                "0 <= x < soc_max",
+            ));
+        }
+        if !(p.soc_max > p.soc_min && p.soc_max <= 1.0) {
+            return Err(ParamError::new(
+                "battery.soc_max",
+                p.soc_max,
+                format!(
+                    "soc_min ({}) < x <= 1 (the SoC window must not be empty)",
+                    p.soc_min
+                ),
+            ));
+        }
+        for (name, v) in [
+            ("thermal_conductance_wpk", p.thermal_conductance_wpk),
+            ("heater_power_kw", p.heater_power_kw),
+            ("max_preheat_k", p.max_preheat_k),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ParamError::new(format!("battery.{name}"), v, ">= 0"));
+            }
+        }
+        if !p.cooling_threshold_c.is_finite() {
+            return Err(ParamError::new(
+                "battery.cooling_threshold_c",
+                p.cooling_threshold_c,
+                "a finite temperature",
+            ));
+        }
+        let v = &p.voltage;
+        if v.p7 < 1 || v.p7 % 2 == 0 {
+            return Err(ParamError::new(
+                "battery.voltage.p7",
+                v.p7,
+                "an odd integer >= 1",
+            ));
+        }
+        for (name, x) in [
+            ("t0_c", v.t0_c),
+            ("p1", v.p1),
+            ("p3", v.p3),
+            ("p6", v.p6),
+            ("p9", v.p9),
+            ("p10", v.p10),
+        ] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(ParamError::new(format!("battery.voltage.{name}"), x, "> 0"));
+            }
+        }
+        let rated_j = p.capacity_kwh * 3.6e6;
+        let mass_kg = p.capacity_kwh * 1e3 / p.energy_density_whpkg;
+        Ok(Self {
+            rated_j,
+            soc_min: p.soc_min,
+            soc_max: p.soc_max,
+            mass_kg,
+            eta_discharge: p.discharge_efficiency,
+            eta_charge: p.charge_efficiency,
+            max_discharge_w: p.max_discharge_c_rate_per_h * p.capacity_kwh * 1e3,
+            max_charge_w: p.max_charge_c_rate_per_h * p.capacity_kwh * 1e3,
+            heat_capacity_jpk: mass_kg * p.heat_capacity_jpkgk,
+            conductance_wpk: p.thermal_conductance_wpk,
+            heater_w: p.heater_power_kw * 1e3,
+            max_preheat_k: p.max_preheat_k,
+            cooling_threshold_c: p.cooling_threshold_c,
+            cooling_cop: p.cooling_cop,
+            voltage: p.voltage,
+        })
+    }
+
+    /// Usable energy of the SoC window, J.
+    pub fn usable_j(&self) -> f64 {
+        self.rated_j * (self.soc_max - self.soc_min)
+    }
+
+    /// Stored energy debited (J, counted at nominal voltage) for DC power
+    /// `p_w` over `dt_s` at normalised voltage `v`:
+    /// discharging `P·dt/(η_dis·v)`, charging `−η_ch·|P|·dt/v`.
+    ///
+    /// **Decision (MODEL.md §7):** the charge drawn is `P·dt/(η_dis·v·U_nom)`;
+    /// counted at nominal voltage this is the stored energy.
+    #[inline]
+    pub fn stored_debit_j(&self, p_w: f64, dt_s: f64, v: f64) -> f64 {
+        if p_w >= 0.0 {
+            p_w * dt_s / (self.eta_discharge * v)
+        } else {
+            self.eta_charge * p_w * dt_s / v
+        }
+    }
+
+    /// Heat released in the battery, W: only the resistive part,
+    /// `(1/η_dis − 1)·P` discharging and `(1 − η_ch)·|P|` charging.
+    #[inline]
+    pub fn heat_w(&self, p_w: f64) -> f64 {
+        if p_w >= 0.0 {
+            (1.0 / self.eta_discharge - 1.0) * p_w
+        } else {
+            (1.0 - self.eta_charge) * -p_w
+        }
+    }
+
+    /// Heat needed to raise the pack by `delta_k`, J (`m_b·c_p·ΔT`).
+    pub fn preheat_energy_j(&self, delta_k: f64) -> f64 {
+        self.heat_capacity_jpk * delta_k
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    pub(crate) fn car_params() -> BatteryParams {
+        BatteryParams {
+            capacity_kwh: 60.0,
+            soc_min: 0.05,
+            soc_max: 0.95,
+            energy_density_whpkg: 200.0,
+            discharge_efficiency: 0.95,
+            charge_efficiency: 0.95,
+            max_discharge_c_rate_per_h: 1.5,
+            max_charge_c_rate_per_h: 1.5,
+            heat_capacity_jpkgk: 400.0,
+            thermal_conductance_wpk: 0.0,
+            heater_power_kw: 3.0,
+            max_preheat_k: 15.0,
+            cooling_threshold_c: 35.0,
+            cooling_cop: 2.5,
+            voltage: VoltageParams::default(),
+        }
+    }
+
+    #[test]
+    fn voltage_sanity_points() {
+        let v = VoltageParams::default();
+        assert_relative_eq!(v.voltage(0.5, 20.0), 0.960, epsilon = 1e-3);
+        assert_relative_eq!(v.voltage(0.5, 0.0), 0.915, epsilon = 1e-3);
+        assert_relative_eq!(v.voltage(0.95, -20.0), 0.06, epsilon = 0.01);
+        // saturation above T0
+        assert_eq!(v.voltage(0.3, 20.0), v.voltage(0.3, 35.0));
+        // by hand at c = 0.5, 20 °C: 0.9·exp(−(0.55/0.565 − 1)^15) + 0.2/2.245^1.5
+        let hand = 0.9 * (-(0.55_f64 / 0.565 - 1.0).powi(15)).exp() + 0.2 / 2.245_f64.powf(1.5);
+        assert_relative_eq!(v.voltage(0.5, 20.0), hand, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn accounting_and_limits() {
+        let b = Battery::new(&car_params()).unwrap();
+        assert_relative_eq!(b.mass_kg, 300.0);
+        assert_relative_eq!(b.usable_j(), 54.0 * 3.6e6, epsilon = 1e-6);
+        assert_relative_eq!(b.max_discharge_w, 90_000.0);
+        // 10 kW for 1 s at v = 0.96: 10 000/(0.95·0.96) J
+        assert_relative_eq!(
+            b.stored_debit_j(10_000.0, 1.0, 0.96),
+            10_000.0 / (0.95 * 0.96),
+            epsilon = 1e-9
+        );
+        assert_relative_eq!(
+            b.stored_debit_j(-10_000.0, 1.0, 0.96),
+            -0.95 * 10_000.0 / 0.96,
+            epsilon = 1e-9
+        );
+        assert_relative_eq!(
+            b.heat_w(10_000.0),
+            10_000.0 * (1.0 / 0.95 - 1.0),
+            epsilon = 1e-9
+        );
+        assert_relative_eq!(b.heat_w(-10_000.0), 500.0, epsilon = 1e-9);
+        // preheating 15 K: 300 kg · 400 J/(kg K) · 15 K = 1.8 MJ = 0.5 kWh
+        assert_relative_eq!(b.preheat_energy_j(15.0), 1.8e6, epsilon = 1e-6);
+    }
+
+    #[test]
+    fn rejects_impossible_values() {
+        let mut p = car_params();
+        p.soc_max = 0.05;
+        assert_eq!(Battery::new(&p).unwrap_err().field, "battery.soc_max");
+        let mut p = car_params();
+        p.discharge_efficiency = 1.5;
+        assert_eq!(
+            Battery::new(&p).unwrap_err().field,
+            "battery.discharge_efficiency"
+        );
+        let mut p = car_params();
+        p.capacity_kwh = -1.0;
+        assert_eq!(Battery::new(&p).unwrap_err().field, "battery.capacity_kwh");
+        let mut p = car_params();
+        p.voltage.p7 = 14;
+        assert_eq!(Battery::new(&p).unwrap_err().field, "battery.voltage.p7");
+    }
+}
