@@ -14,12 +14,14 @@
 //! simulation loop of MODEL.md §1.
 
 mod csv;
+mod spec;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use serde::Serialize;
 
+pub use spec::CycleSpec;
 
 /// Conversion factor: 1 m/s = 3.6 km/h.
 const KMH_PER_MPS: f64 = 3.6;
