@@ -14,6 +14,7 @@
 //! simulation loop of MODEL.md §1.
 
 mod csv;
+mod driver;
 mod spec;
 
 use std::path::{Path, PathBuf};
@@ -21,6 +22,7 @@ use std::sync::OnceLock;
 
 use serde::Serialize;
 
+pub use driver::Driver;
 pub use spec::CycleSpec;
 
 /// Conversion factor: 1 m/s = 3.6 km/h.
@@ -224,6 +226,14 @@ fn builtin_at(index: usize) -> Cycle {
             cycle
         })
         .clone()
+}
+
+/// Unwrap a built-in that is known to exist (used by [`Driver::cycle`]).
+pub(crate) fn builtin_known(name: &str) -> Cycle {
+    // The names passed in are literals from BUILTIN_NAMES; the test
+    // `drivers_compose_their_cycles` exercises every one of them.
+    let index = builtin_index(name).expect("caller passes a name from BUILTIN_NAMES");
+    builtin_at(index)
 }
 
 impl Cycle {
