@@ -1,1 +1,810 @@
 //! Permanent-magnet motor: torque envelope and efficiency field (MODEL.md §5).
+//!
+//! Pure: no IO. The caller reads an efficiency-map CSV (if the vehicle names
+//! one) and hands its text to [`MotorMap::from_csv_str`].
+//!
+//! Sign conventions (those of [`crate::model`]): shaft torque > 0 motors,
+//! < 0 generates; electrical power > 0 is drawn from the inverter, < 0 is fed
+//! back to it. Shaft speed ω is never negative (the vehicle does not reverse).
+//!
+//! Flow: [`MotorParams`] (the data sheet, as in the vehicle TOML) is checked
+//! and turned into a [`Motor`] once by [`Motor::new`]; the step loop then only
+//! calls [`Motor::max_torque_nm`] and [`Motor::electrical_power_w`], which
+//! neither allocate nor fail.
+
+use nalgebra::{Matrix4, Matrix4x2};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::ParamError;
+
+/// rpm → rad/s.
+const RPM_TO_RADPS: f64 = std::f64::consts::PI / 30.0;
+/// rad/s → rpm.
+const RADPS_TO_RPM: f64 = 30.0 / std::f64::consts::PI;
+
+/// The base-efficiency point lies at this fraction of the maximum-efficiency
+/// point's torque and of its speed (MODEL.md §5).
+const BASE_POINT_FRACTION: f64 = 0.1;
+
+/// Relative slack when checking that the maximum-efficiency point lies inside
+/// the torque envelope. Data sheets print the point rounded: the small truck's
+/// 305.6 Nm at 5000 rpm sits on its power hyperbola, whose exact value there
+/// is 160 kW / 523.6 rad/s = 305.58 Nm. Rounding to four significant digits
+/// is off by at most 5e-4 relative; 1e-3 leaves margin for that and nothing
+/// more.
+const ENVELOPE_ROUNDING_TOLERANCE: f64 = 1e-3;
+
+/// The header a motor-map CSV must start with.
+const MAP_HEADER: [&str; 3] = ["speed_rpm", "torque_nm", "efficiency"];
+
+/// Data-sheet parameters of a permanent-magnet motor, as in the vehicle TOML
+/// `[motor]` section (MODEL.md §5). Unchecked: [`Motor::new`] validates.
+///
+/// There is no `Default`: a motor is one of the named presets
+/// ([`MotorParams::small_car`], [`MotorParams::small_truck`]) or given in
+/// full.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorParams {
+    /// Rated (continuous) mechanical power, kW. Car 80, truck 160. Checked
+    /// only (no thermal derating is modelled).
+    pub rated_power_kw: f64,
+    /// Peak mechanical power, kW; bounds the torque above the corner speed
+    /// (`T_max = P_peak/ω`), motoring and generating. Car 108, truck 160.
+    pub peak_power_kw: f64,
+    /// Nominal (corner) speed, rpm: end of the constant-torque range on the
+    /// data sheet. Car and truck 4000. Checked only; the envelope follows from
+    /// peak torque and peak power.
+    pub corner_speed_rpm: f64,
+    /// Maximum shaft speed, rpm; no torque beyond it. Car and truck 9000.
+    pub max_speed_rpm: f64,
+    /// Rated (continuous) torque, Nm. Car 191, truck 382. Checked only.
+    pub rated_torque_nm: f64,
+    /// Peak torque, Nm; the torque limit below the corner speed. Car 258,
+    /// truck 516.
+    pub peak_torque_nm: f64,
+    /// Maximum efficiency (fraction, 0 < x <= 1) of the efficiency field.
+    /// Car and truck 0.935.
+    pub max_efficiency: f64,
+    /// Speed of the maximum-efficiency point, rpm. Car 5300, truck 5000.
+    pub max_efficiency_speed_rpm: f64,
+    /// Torque of the maximum-efficiency point, Nm. Car 144.1, truck 305.6.
+    pub max_efficiency_torque_nm: f64,
+    /// Efficiency (fraction) at 10 % of the maximum-efficiency point's speed
+    /// and 10 % of its torque. Car and truck 0.58.
+    pub base_efficiency: f64,
+    /// Optional measured efficiency map CSV (path relative to the vehicle
+    /// file); loaded by the caller, not here. Default: none (the loss model).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub efficiency_map_file: Option<String>,
+}
+
+impl MotorParams {
+    /// The small car's motor (MODEL.md §5 table).
+    pub fn small_car() -> Self {
+        Self {
+            rated_power_kw: 80.0,
+            peak_power_kw: 108.0,
+            corner_speed_rpm: 4000.0,
+            max_speed_rpm: 9000.0,
+            rated_torque_nm: 191.0,
+            peak_torque_nm: 258.0,
+            max_efficiency: 0.935,
+            max_efficiency_speed_rpm: 5300.0,
+            max_efficiency_torque_nm: 144.1,
+            base_efficiency: 0.58,
+            efficiency_map_file: None,
+        }
+    }
+
+    /// The small truck's motor (MODEL.md §5 table). Its peak torque and peak
+    /// power are inconsistent with its corner speed (516 Nm at 4000 rpm would
+    /// be 216 kW): the power limit binds from 2961 rpm. The formula stands.
+    pub fn small_truck() -> Self {
+        Self {
+            rated_power_kw: 160.0,
+            peak_power_kw: 160.0,
+            corner_speed_rpm: 4000.0,
+            max_speed_rpm: 9000.0,
+            rated_torque_nm: 382.0,
+            peak_torque_nm: 516.0,
+            max_efficiency: 0.935,
+            max_efficiency_speed_rpm: 5000.0,
+            max_efficiency_torque_nm: 305.6,
+            base_efficiency: 0.58,
+            efficiency_map_file: None,
+        }
+    }
+}
+
+/// `motor.<field>` must be finite and > 0.
+fn check_positive(field: &str, value: f64) -> Result<(), ParamError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            format!("motor.{field}"),
+            value,
+            "finite, > 0",
+        ))
+    }
+}
+
+/// `motor.<field>` must be an efficiency, 0 < x <= 1.
+fn check_efficiency(field: &str, value: f64) -> Result<(), ParamError> {
+    // Written so that NaN fails too.
+    if value > 0.0 && value <= 1.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            format!("motor.{field}"),
+            value,
+            "0 < x <= 1",
+        ))
+    }
+}
+
+/// Loss model of the efficiency field (MODEL.md §5, **Decision**):
+/// `P_loss(T, ω) = k_c·T² + k_i·ω + k_w·ω³ + C_0` (copper, iron, windage,
+/// constant losses), T = |torque| in Nm, ω in rad/s, P_loss in W.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LossModel {
+    /// Copper-loss coefficient, W/(Nm)².
+    pub k_c: f64,
+    /// Iron-loss coefficient, W/(rad/s).
+    pub k_i: f64,
+    /// Windage-loss coefficient, W/(rad/s)³.
+    pub k_w: f64,
+    /// Constant losses, W.
+    pub c_0: f64,
+}
+
+impl LossModel {
+    /// Fits the four coefficients to the data sheet's two efficiency figures.
+    ///
+    /// With output power `P = T·ω` the efficiency is `η = P/(P + L)`,
+    /// `L = P_loss(T, ω)`. Conditions, at the maximum-efficiency point
+    /// (T*, ω*) and the base point (s·T*, s·ω*), s = 0.1:
+    ///
+    /// 1. `η(T*, ω*) = η_max` ⇔ `L(T*, ω*) = L* := T*·ω*·(1/η_max − 1)`;
+    /// 2. `∂η/∂T = ω·(L − T·∂L/∂T)/(P + L)² = 0` ⇔ `L = T·∂L/∂T = 2·k_c·T²`;
+    /// 3. `∂η/∂ω = T·(L − ω·∂L/∂ω)/(P + L)² = 0` ⇔
+    ///    `L = ω·∂L/∂ω = k_i·ω + 3·k_w·ω³`;
+    /// 4. `η(s·T*, s·ω*) = η_base` ⇔ `L(s·T*, s·ω*) = L_b := s²·T*·ω*·(1/η_base − 1)`.
+    ///
+    /// All four are linear in the coefficients. To keep the system well
+    /// conditioned (T*² ≈ 10⁴ but ω*³ ≈ 10⁸) it is solved for the loss
+    /// components at the maximum point, `a = k_c·T*²`, `b = k_i·ω*`,
+    /// `c = k_w·ω*³`, `d = C_0` (all in W):
+    ///
+    /// ```text
+    /// [  1    1    1   1 ] [a]   [ L* ]
+    /// [ -1    1    1   1 ] [b] = [ 0  ]     (2): a+b+c+d = 2a
+    /// [  1    0   -2   1 ] [c]   [ 0  ]     (3): a+b+c+d = b+3c
+    /// [  s²   s    s³  1 ] [d]   [ L_b]
+    /// ```
+    ///
+    /// (by hand: `a = L*/2`, `c = (L_b + 0.395·L*)/1.701`, `b = L* − 3c`,
+    /// `d = 2c − L*/2`), then `k_c = a/T*²`, `k_i = b/ω*`, `k_w = c/ω*³`.
+    ///
+    /// With every coefficient ≥ 0, `L/P = k_c·T/ω + k_i/T + k_w·ω²/T + C_0/(T·ω)`
+    /// is a sum of exponentials of linear functions of (ln T, ln ω), hence
+    /// convex there: the stationary point is the field's global maximum.
+    /// A negative coefficient would mean negative losses somewhere, so it is
+    /// an error: a coefficient stays ≥ 0 only for `L_b` within a band around
+    /// `L*`; the error names `motor.base_efficiency` and the band it allows.
+    pub fn fit(p: &MotorParams) -> Result<LossModel, ParamError> {
+        check_positive("max_efficiency_torque_nm", p.max_efficiency_torque_nm)?;
+        check_positive("max_efficiency_speed_rpm", p.max_efficiency_speed_rpm)?;
+        check_efficiency("max_efficiency", p.max_efficiency)?;
+        check_efficiency("base_efficiency", p.base_efficiency)?;
+
+        let t = p.max_efficiency_torque_nm;
+        let w = p.max_efficiency_speed_rpm * RPM_TO_RADPS;
+        let s = BASE_POINT_FRACTION;
+        let p_max = t * w;
+        if !(p_max.is_finite() && (t * t).is_finite() && (w * w * w).is_finite()) {
+            return Err(ParamError::new(
+                "motor.max_efficiency_torque_nm",
+                t,
+                format!("a point whose power T·ω (here {p_max} W at {w} rad/s) is finite"),
+            ));
+        }
+        // Output power at the base point, W.
+        let p_base = s * s * p_max;
+        let l_max = p_max * (1.0 / p.max_efficiency - 1.0);
+        let l_base = p_base * (1.0 / p.base_efficiency - 1.0);
+
+        #[rustfmt::skip]
+        let system = Matrix4::new(
+             1.0, 1.0,  1.0,       1.0,
+            -1.0, 1.0,  1.0,       1.0,
+             1.0, 0.0, -2.0,       1.0,
+             s * s, s,  s * s * s, 1.0,
+        );
+        // Two right-hand sides: the L* part and the response to a unit L_b.
+        // The components are `z = col0 + L_b·col1`; keeping them apart lets
+        // the error path say which base efficiencies would have worked.
+        #[rustfmt::skip]
+        let rhs = Matrix4x2::new(
+            l_max, 0.0,
+            0.0,   0.0,
+            0.0,   0.0,
+            0.0,   1.0,
+        );
+        // det = 2·(3s − s³ − 2) = −2·(1 − s)²·(s + 2): singular only for
+        // s = 1 (base point = maximum point), so with s = 0.1 (det = −3.402)
+        // this cannot fail; it stays an error, not a panic, in case the
+        // base-point fraction ever becomes a parameter.
+        let sol = system.lu().solve(&rhs).ok_or_else(|| {
+            ParamError::new(
+                "motor.base_efficiency",
+                p.base_efficiency,
+                "a base point that makes the loss-model fit solvable (singular system)",
+            )
+        })?;
+        let z: [f64; 4] = std::array::from_fn(|i| sol[(i, 0)] + l_base * sol[(i, 1)]);
+        let model = LossModel {
+            k_c: z[0] / (t * t),
+            k_i: z[1] / w,
+            k_w: z[2] / (w * w * w),
+            c_0: z[3],
+        };
+        let coefficients = [model.k_c, model.k_i, model.k_w, model.c_0];
+        if coefficients.iter().all(|k| k.is_finite() && *k >= 0.0) {
+            return Ok(model);
+        }
+
+        // Band of L_b for which every component z_i = p_i + L_b·q_i >= 0.
+        let mut l_lo = 0.0_f64;
+        let mut l_hi = f64::INFINITY;
+        let mut feasible = true;
+        for i in 0..4 {
+            let (pi, qi) = (sol[(i, 0)], sol[(i, 1)]);
+            if qi > 0.0 {
+                l_lo = l_lo.max(-pi / qi);
+            } else if qi < 0.0 {
+                l_hi = l_hi.min(pi / -qi);
+            } else if pi < 0.0 {
+                feasible = false;
+            }
+        }
+        // η_base = P_base/(P_base + L_b) falls as L_b grows.
+        let eta_hi = p_base / (p_base + l_lo);
+        let eta_lo = p_base / (p_base + l_hi);
+        let found = format!(
+            "k_c = {} W/Nm², k_i = {} W/(rad/s), k_w = {} W/(rad/s)³, C_0 = {} W",
+            model.k_c, model.k_i, model.k_w, model.c_0
+        );
+        if !feasible || l_lo > l_hi || eta_lo >= p.max_efficiency {
+            return Err(ParamError::new(
+                "motor.max_efficiency",
+                p.max_efficiency,
+                format!(
+                    "a maximum that leaves losses to fit (< 1): no base efficiency \
+                     below it gives non-negative loss coefficients; got {found}"
+                ),
+            ));
+        }
+        Err(ParamError::new(
+            "motor.base_efficiency",
+            p.base_efficiency,
+            format!(
+                "{eta_lo:.4} <= x <= {eta_hi:.4} for max_efficiency = {} at {} Nm, {} rpm \
+                 (outside, a loss coefficient is negative: {found})",
+                p.max_efficiency, t, p.max_efficiency_speed_rpm
+            ),
+        ))
+    }
+
+    /// Loss power, W, at torque magnitude `torque_nm_abs` (Nm, >= 0) and
+    /// shaft speed `omega_radps` (rad/s, >= 0).
+    #[inline]
+    pub fn loss_w(&self, torque_nm_abs: f64, omega_radps: f64) -> f64 {
+        let (t, w) = (torque_nm_abs, omega_radps);
+        self.k_c * t * t + self.k_i * w + self.k_w * w * w * w + self.c_0
+    }
+}
+
+/// A measured efficiency map: efficiency over a rectangular grid of shaft
+/// speed (rpm) × torque magnitude (Nm), bilinearly interpolated, clamped to
+/// the grid's edges outside it. The same map serves motoring and generating.
+///
+/// Invariants (established by [`MotorMap::from_csv_str`]): both axes strictly
+/// increasing with at least 2 values; every efficiency in (0, 1].
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotorMap {
+    /// Grid speeds, rpm, strictly increasing, >= 2 values.
+    speeds_rpm: Vec<f64>,
+    /// Grid torques, Nm, strictly increasing, >= 2 values.
+    torques_nm: Vec<f64>,
+    /// Efficiencies, speed-major: `[i_speed * torques_nm.len() + i_torque]`.
+    efficiency: Vec<f64>,
+}
+
+/// Why a motor-map CSV was rejected. Lines count from 1, blank lines included.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum MotorMapError {
+    /// No header line.
+    #[error(
+        "{source_name}: empty motor map; expected the header `speed_rpm,torque_nm,efficiency` \
+         and a grid of at least 2 speeds × 2 torques"
+    )]
+    Empty {
+        /// Where the text came from (a file path).
+        source_name: String,
+    },
+    /// The first non-blank line is not the expected header.
+    #[error("{source_name}:{line}: header `{found}` not allowed; expected `speed_rpm,torque_nm,efficiency`")]
+    Header {
+        /// Where the text came from.
+        source_name: String,
+        /// Line number (1-based).
+        line: usize,
+        /// The line as found.
+        found: String,
+    },
+    /// A data line without exactly three comma-separated fields.
+    #[error("{source_name}:{line}: {found} field(s); expected 3 (speed_rpm,torque_nm,efficiency)")]
+    FieldCount {
+        /// Where the text came from.
+        source_name: String,
+        /// Line number (1-based).
+        line: usize,
+        /// Number of fields found.
+        found: usize,
+    },
+    /// A field that does not parse as a number.
+    #[error("{source_name}:{line}: {field} = `{text}` is not a number")]
+    NotNumeric {
+        /// Where the text came from.
+        source_name: String,
+        /// Line number (1-based).
+        line: usize,
+        /// Column name.
+        field: &'static str,
+        /// The text as found.
+        text: String,
+    },
+    /// A number outside its column's allowed range.
+    #[error("{source_name}:{line}: {field} = {value} not allowed (allowed: {allowed})")]
+    OutOfRange {
+        /// Where the text came from.
+        source_name: String,
+        /// Line number (1-based).
+        line: usize,
+        /// Column name.
+        field: &'static str,
+        /// The value found.
+        value: f64,
+        /// What the column allows.
+        allowed: &'static str,
+    },
+    /// The same grid point twice.
+    #[error(
+        "{source_name}:{line}: point speed_rpm = {speed_rpm}, torque_nm = {torque_nm} \
+         already given on line {first_line}; each grid point exactly once"
+    )]
+    Duplicate {
+        /// Where the text came from.
+        source_name: String,
+        /// Line number of the repeat (1-based).
+        line: usize,
+        /// The point's speed, rpm.
+        speed_rpm: f64,
+        /// The point's torque, Nm.
+        torque_nm: f64,
+        /// Line of its first occurrence.
+        first_line: usize,
+    },
+    /// A speed × torque combination that is missing (grid not rectangular).
+    #[error(
+        "{source_name}: grid not rectangular: no point at speed_rpm = {speed_rpm}, \
+         torque_nm = {torque_nm}; every speed needs every torque"
+    )]
+    MissingPoint {
+        /// Where the text came from.
+        source_name: String,
+        /// Speed of the missing point, rpm.
+        speed_rpm: f64,
+        /// Torque of the missing point, Nm.
+        torque_nm: f64,
+    },
+    /// Fewer than 2 distinct values on an axis.
+    #[error(
+        "{source_name}: {count} distinct {axis} value(s); at least 2 needed for \
+         bilinear interpolation"
+    )]
+    TooFewValues {
+        /// Where the text came from.
+        source_name: String,
+        /// Column name of the axis.
+        axis: &'static str,
+        /// Distinct values found.
+        count: usize,
+    },
+}
+
+/// One parsed CSV row: speed, torque, efficiency, line number.
+struct MapRow {
+    speed_rpm: f64,
+    torque_nm: f64,
+    efficiency: f64,
+    line: usize,
+}
+
+/// Sorted distinct values of one column.
+fn axis_values(rows: &[MapRow], value: impl Fn(&MapRow) -> f64) -> Vec<f64> {
+    let mut axis: Vec<f64> = rows.iter().map(value).collect();
+    axis.sort_by(f64::total_cmp);
+    // `==` merges -0 and 0, which `total_cmp` keeps apart.
+    axis.dedup();
+    axis
+}
+
+/// Index of `x` in a sorted axis that contains it.
+fn axis_index(axis: &[f64], x: f64) -> usize {
+    axis.partition_point(|&a| a < x)
+}
+
+/// Interval `i` (so that `axis[i] <= x <= axis[i + 1]`) and fraction within it
+/// for `x` clamped to the axis. `axis` has >= 2 strictly increasing values.
+#[inline]
+fn bracket(axis: &[f64], x: f64) -> (usize, f64) {
+    let last = axis.len() - 1;
+    let x = x.clamp(axis[0], axis[last]);
+    let i = axis
+        .partition_point(|&a| a <= x)
+        .saturating_sub(1)
+        .min(last - 1);
+    (i, (x - axis[i]) / (axis[i + 1] - axis[i]))
+}
+
+impl MotorMap {
+    /// Parses a map CSV: header `speed_rpm,torque_nm,efficiency`, then one
+    /// row per grid point, in any order; every speed × every torque exactly
+    /// once. Speeds and torques finite and >= 0 (torque is a magnitude: the
+    /// map serves both modes), efficiencies in (0, 1]. Blank lines and
+    /// surrounding spaces are ignored. `source_name` (e.g. the file path)
+    /// only labels errors.
+    pub fn from_csv_str(text: &str, source_name: &str) -> Result<MotorMap, MotorMapError> {
+        let source = || source_name.to_owned();
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim_start_matches('\u{feff}').trim()))
+            .filter(|(_, l)| !l.is_empty());
+
+        let (header_line, header) = lines.next().ok_or_else(|| MotorMapError::Empty {
+            source_name: source(),
+        })?;
+        if !header.split(',').map(str::trim).eq(MAP_HEADER) {
+            return Err(MotorMapError::Header {
+                source_name: source(),
+                line: header_line,
+                found: header.to_owned(),
+            });
+        }
+
+        let mut rows = Vec::new();
+        for (line, l) in lines {
+            let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+            let &[speed, torque, efficiency] = fields.as_slice() else {
+                return Err(MotorMapError::FieldCount {
+                    source_name: source(),
+                    line,
+                    found: fields.len(),
+                });
+            };
+            let number = |field: &'static str, text: &str| {
+                text.parse::<f64>().map_err(|_| MotorMapError::NotNumeric {
+                    source_name: source(),
+                    line,
+                    field,
+                    text: text.to_owned(),
+                })
+            };
+            let out_of_range = |field, value, allowed| MotorMapError::OutOfRange {
+                source_name: source(),
+                line,
+                field,
+                value,
+                allowed,
+            };
+            let speed_rpm = number("speed_rpm", speed)?;
+            if !(speed_rpm.is_finite() && speed_rpm >= 0.0) {
+                return Err(out_of_range("speed_rpm", speed_rpm, "finite, >= 0"));
+            }
+            let torque_nm = number("torque_nm", torque)?;
+            if !(torque_nm.is_finite() && torque_nm >= 0.0) {
+                return Err(out_of_range("torque_nm", torque_nm, "finite, >= 0"));
+            }
+            let efficiency = number("efficiency", efficiency)?;
+            if !(efficiency > 0.0 && efficiency <= 1.0) {
+                return Err(out_of_range("efficiency", efficiency, "0 < x <= 1"));
+            }
+            rows.push(MapRow {
+                speed_rpm,
+                torque_nm,
+                efficiency,
+                line,
+            });
+        }
+
+        let speeds_rpm = axis_values(&rows, |r| r.speed_rpm);
+        let torques_nm = axis_values(&rows, |r| r.torque_nm);
+        for (axis, values) in [("speed_rpm", &speeds_rpm), ("torque_nm", &torques_nm)] {
+            if values.len() < 2 {
+                return Err(MotorMapError::TooFewValues {
+                    source_name: source(),
+                    axis,
+                    count: values.len(),
+                });
+            }
+        }
+
+        let n_torques = torques_nm.len();
+        let n_points = speeds_rpm.len() * n_torques;
+        let mut efficiency = vec![f64::NAN; n_points];
+        // 0 = not yet seen; real line numbers start at 1.
+        let mut line_of = vec![0_usize; n_points];
+        for row in &rows {
+            // Both axes were built from these very rows, so each index is in
+            // range and names the row's own value.
+            let k = axis_index(&speeds_rpm, row.speed_rpm) * n_torques
+                + axis_index(&torques_nm, row.torque_nm);
+            if line_of[k] != 0 {
+                return Err(MotorMapError::Duplicate {
+                    source_name: source(),
+                    line: row.line,
+                    speed_rpm: row.speed_rpm,
+                    torque_nm: row.torque_nm,
+                    first_line: line_of[k],
+                });
+            }
+            line_of[k] = row.line;
+            efficiency[k] = row.efficiency;
+        }
+        if let Some(k) = line_of.iter().position(|&l| l == 0) {
+            return Err(MotorMapError::MissingPoint {
+                source_name: source(),
+                speed_rpm: speeds_rpm[k / n_torques],
+                torque_nm: torques_nm[k % n_torques],
+            });
+        }
+
+        Ok(MotorMap {
+            speeds_rpm,
+            torques_nm,
+            efficiency,
+        })
+    }
+
+    /// Grid speeds, rpm, strictly increasing.
+    pub fn speeds_rpm(&self) -> &[f64] {
+        &self.speeds_rpm
+    }
+
+    /// Grid torques, Nm, strictly increasing.
+    pub fn torques_nm(&self) -> &[f64] {
+        &self.torques_nm
+    }
+
+    /// Efficiency (fraction, in (0, 1]) at torque magnitude `torque_nm_abs`
+    /// (Nm) and `speed_rpm`: bilinear in the enclosing grid cell, each input
+    /// clamped to its axis first (so the edge values hold outside the grid).
+    #[inline]
+    pub fn efficiency(&self, torque_nm_abs: f64, speed_rpm: f64) -> f64 {
+        let (i, fs) = bracket(&self.speeds_rpm, speed_rpm);
+        let (j, ft) = bracket(&self.torques_nm, torque_nm_abs);
+        let row = self.torques_nm.len();
+        let e = &self.efficiency;
+        let low = e[i * row + j] + (e[i * row + j + 1] - e[i * row + j]) * ft;
+        let high = e[(i + 1) * row + j] + (e[(i + 1) * row + j + 1] - e[(i + 1) * row + j]) * ft;
+        low + (high - low) * fs
+    }
+}
+
+/// Which efficiency field a [`Motor`] uses.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Efficiency {
+    /// The fitted loss model (the default, MODEL.md §5 **Decision**).
+    LossModel(LossModel),
+    /// A measured map that replaces the loss model.
+    Map(MotorMap),
+}
+
+/// The validated motor, ready for the step loop (no allocation, no errors in
+/// the hot path). Immutable; the motor has no state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Motor {
+    params: MotorParams,
+    efficiency: Efficiency,
+    /// Peak torque, Nm.
+    peak_torque_nm: f64,
+    /// Peak power, W.
+    peak_power_w: f64,
+    /// Maximum speed, rad/s.
+    max_speed_radps: f64,
+}
+
+impl Motor {
+    /// Validates the params and builds the motor.
+    ///
+    /// Each bad value gives a [`ParamError`] with field path
+    /// `motor.<field>`, the value and the allowed range: powers, torques and
+    /// speeds finite and > 0; peak >= rated (power and torque); corner speed
+    /// < maximum speed; efficiencies in (0, 1]; base efficiency < maximum
+    /// efficiency; the maximum-efficiency point inside the torque envelope
+    /// (ω* <= maximum speed, T* <= T_max(ω*), the latter with 0.1 % slack for
+    /// the data sheet's rounding). Then fits the loss model
+    /// ([`LossModel::fit`]), or uses `map` when given.
+    ///
+    /// **Decision:** params that name an `efficiency_map_file` but come
+    /// without `map` are an error (the caller forgot to load it), rather than
+    /// falling back silently to the loss model.
+    pub fn new(p: &MotorParams, map: Option<MotorMap>) -> Result<Motor, ParamError> {
+        for (field, value) in [
+            ("rated_power_kw", p.rated_power_kw),
+            ("peak_power_kw", p.peak_power_kw),
+            ("corner_speed_rpm", p.corner_speed_rpm),
+            ("max_speed_rpm", p.max_speed_rpm),
+            ("rated_torque_nm", p.rated_torque_nm),
+            ("peak_torque_nm", p.peak_torque_nm),
+            ("max_efficiency_speed_rpm", p.max_efficiency_speed_rpm),
+            ("max_efficiency_torque_nm", p.max_efficiency_torque_nm),
+        ] {
+            check_positive(field, value)?;
+        }
+        if p.peak_power_kw < p.rated_power_kw {
+            return Err(ParamError::new(
+                "motor.peak_power_kw",
+                p.peak_power_kw,
+                format!(">= rated_power_kw = {}", p.rated_power_kw),
+            ));
+        }
+        if p.peak_torque_nm < p.rated_torque_nm {
+            return Err(ParamError::new(
+                "motor.peak_torque_nm",
+                p.peak_torque_nm,
+                format!(">= rated_torque_nm = {}", p.rated_torque_nm),
+            ));
+        }
+        if p.corner_speed_rpm >= p.max_speed_rpm {
+            return Err(ParamError::new(
+                "motor.corner_speed_rpm",
+                p.corner_speed_rpm,
+                format!("< max_speed_rpm = {}", p.max_speed_rpm),
+            ));
+        }
+        check_efficiency("max_efficiency", p.max_efficiency)?;
+        check_efficiency("base_efficiency", p.base_efficiency)?;
+        if p.base_efficiency >= p.max_efficiency {
+            return Err(ParamError::new(
+                "motor.base_efficiency",
+                p.base_efficiency,
+                format!("< max_efficiency = {}", p.max_efficiency),
+            ));
+        }
+        if p.max_efficiency_speed_rpm > p.max_speed_rpm {
+            return Err(ParamError::new(
+                "motor.max_efficiency_speed_rpm",
+                p.max_efficiency_speed_rpm,
+                format!("<= max_speed_rpm = {}", p.max_speed_rpm),
+            ));
+        }
+
+        let peak_torque_nm = p.peak_torque_nm;
+        let peak_power_w = p.peak_power_kw * 1e3;
+        let max_speed_radps = p.max_speed_rpm * RPM_TO_RADPS;
+        let omega_star = p.max_efficiency_speed_rpm * RPM_TO_RADPS;
+        let envelope_nm = peak_torque_nm.min(peak_power_w / omega_star);
+        if p.max_efficiency_torque_nm > envelope_nm * (1.0 + ENVELOPE_ROUNDING_TOLERANCE) {
+            return Err(ParamError::new(
+                "motor.max_efficiency_torque_nm",
+                p.max_efficiency_torque_nm,
+                format!(
+                    "<= T_max({} rpm) = min(peak_torque_nm, peak_power_kw/ω) = {envelope_nm:.2} Nm \
+                     (+0.1 % for rounding)",
+                    p.max_efficiency_speed_rpm
+                ),
+            ));
+        }
+
+        let efficiency = match (map, &p.efficiency_map_file) {
+            (Some(map), _) => Efficiency::Map(map),
+            (None, Some(file)) => {
+                return Err(ParamError::new(
+                    "motor.efficiency_map_file",
+                    file,
+                    "a map the caller has loaded and passed to Motor::new",
+                ))
+            }
+            (None, None) => Efficiency::LossModel(LossModel::fit(p)?),
+        };
+
+        Ok(Motor {
+            params: p.clone(),
+            efficiency,
+            peak_torque_nm,
+            peak_power_w,
+            max_speed_radps,
+        })
+    }
+
+    /// The data sheet this motor was built from.
+    pub fn params(&self) -> &MotorParams {
+        &self.params
+    }
+
+    /// The efficiency field in use (fitted loss model or measured map).
+    pub fn efficiency_model(&self) -> &Efficiency {
+        &self.efficiency
+    }
+
+    /// Maximum shaft speed, rad/s.
+    #[inline]
+    pub fn max_speed_radps(&self) -> f64 {
+        self.max_speed_radps
+    }
+
+    /// Torque limit, Nm, at shaft speed `omega_radps` (>= 0):
+    /// `T_max(ω) = min(T_peak, P_peak/ω)` for 0 <= ω <= ω_max, 0 beyond ω_max.
+    /// The same limit holds in generator mode (for |torque|).
+    #[inline]
+    pub fn max_torque_nm(&self, omega_radps: f64) -> f64 {
+        if omega_radps > self.max_speed_radps {
+            0.0
+        } else {
+            // At ω = 0 the quotient is +inf and the peak torque wins.
+            self.peak_torque_nm.min(self.peak_power_w / omega_radps)
+        }
+    }
+
+    /// Electrical power, W, for shaft torque `torque_nm` (signed: > 0
+    /// motoring, < 0 generating) at `omega_radps` >= 0.
+    ///
+    /// Loss model: `P_el = T·ω + P_loss(|T|, ω)` in both modes (generating,
+    /// the losses reduce what comes back, and may exceed it); zero torque
+    /// gives 0 (de-energised). Map: motoring `P_el = T·ω/η`, generating
+    /// `P_el = T·ω·η`. The caller keeps the torque within
+    /// [`Motor::max_torque_nm`].
+    #[inline]
+    pub fn electrical_power_w(&self, torque_nm: f64, omega_radps: f64) -> f64 {
+        let p_shaft = torque_nm * omega_radps;
+        match &self.efficiency {
+            Efficiency::LossModel(losses) => {
+                if torque_nm == 0.0 {
+                    0.0
+                } else {
+                    p_shaft + losses.loss_w(torque_nm.abs(), omega_radps)
+                }
+            }
+            Efficiency::Map(map) => {
+                let eta = map.efficiency(torque_nm.abs(), omega_radps * RADPS_TO_RPM);
+                if torque_nm >= 0.0 {
+                    p_shaft / eta
+                } else {
+                    p_shaft * eta
+                }
+            }
+        }
+    }
+
+    /// Efficiency for reporting (fraction): motoring `T·ω/P_el`, generating
+    /// `P_el/(T·ω)`; 0 where undefined (zero torque or speed, or generating
+    /// where the losses exceed |T·ω| so that nothing comes back).
+    pub fn efficiency(&self, torque_nm: f64, omega_radps: f64) -> f64 {
+        let p_shaft = torque_nm * omega_radps;
+        let p_el = self.electrical_power_w(torque_nm, omega_radps);
+        if torque_nm > 0.0 && p_el > 0.0 {
+            p_shaft / p_el
+        } else if torque_nm < 0.0 && p_el < 0.0 {
+            // p_el < 0 implies p_shaft < p_el < 0, so no division by zero.
+            p_el / p_shaft
+        } else {
+            0.0
+        }
+    }
+}
