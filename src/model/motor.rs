@@ -192,8 +192,10 @@ impl LossModel {
     /// is a sum of exponentials of linear functions of (ln T, ln ω), hence
     /// convex there: the stationary point is the field's global maximum.
     /// A negative coefficient would mean negative losses somewhere, so it is
-    /// an error: a coefficient stays ≥ 0 only for `L_b` within a band around
-    /// `L*`; the error names `motor.base_efficiency` and the band it allows.
+    /// an error. All four stay ≥ 0 only for `0.03025·L* <= L_b <= 0.172·L*`
+    /// (s = 0.1; `C_0` reaches 0 at the lower edge, `k_i` at the upper), i.e.
+    /// base efficiencies 0.4554 … 0.8262 for η_max = 0.935; the error names
+    /// `motor.base_efficiency` and the band for the given maximum.
     pub fn fit(p: &MotorParams) -> Result<LossModel, ParamError> {
         check_positive("max_efficiency_torque_nm", p.max_efficiency_torque_nm)?;
         check_positive("max_efficiency_speed_rpm", p.max_efficiency_speed_rpm)?;
@@ -795,6 +797,7 @@ impl Motor {
     /// Efficiency for reporting (fraction): motoring `T·ω/P_el`, generating
     /// `P_el/(T·ω)`; 0 where undefined (zero torque or speed, or generating
     /// where the losses exceed |T·ω| so that nothing comes back).
+    #[inline]
     pub fn efficiency(&self, torque_nm: f64, omega_radps: f64) -> f64 {
         let p_shaft = torque_nm * omega_radps;
         let p_el = self.electrical_power_w(torque_nm, omega_radps);
@@ -805,6 +808,612 @@ impl Motor {
             p_el / p_shaft
         } else {
             0.0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::{assert_abs_diff_eq, assert_relative_eq};
+    use proptest::prelude::*;
+
+    fn car() -> Motor {
+        Motor::new(&MotorParams::small_car(), None).expect("car preset is valid")
+    }
+
+    fn truck() -> Motor {
+        Motor::new(&MotorParams::small_truck(), None).expect("truck preset is valid")
+    }
+
+    fn rpm(speed_rpm: f64) -> f64 {
+        speed_rpm * RPM_TO_RADPS
+    }
+
+    /// Efficiency straight from the loss model: η = Tω/(Tω + L).
+    fn eta(m: &LossModel, torque_nm: f64, omega_radps: f64) -> f64 {
+        let p = torque_nm * omega_radps;
+        p / (p + m.loss_w(torque_nm, omega_radps))
+    }
+
+    /// The fitting points of a preset: (T*, ω*, η_max, η_base).
+    fn fitting_points(p: &MotorParams) -> (f64, f64, f64, f64) {
+        (
+            p.max_efficiency_torque_nm,
+            rpm(p.max_efficiency_speed_rpm),
+            p.max_efficiency,
+            p.base_efficiency,
+        )
+    }
+
+    fn presets() -> [MotorParams; 2] {
+        [MotorParams::small_car(), MotorParams::small_truck()]
+    }
+
+    #[test]
+    fn fit_matches_hand_solved_closed_form() {
+        // Elimination by hand (see LossModel::fit): a = L*/2,
+        // c = (L_b + 0.395 L*)/1.701, b = L* - 3c, d = 2c - L*/2.
+        for p in presets() {
+            let (t, w, eta_max, eta_base) = fitting_points(&p);
+            let l_max = t * w * (1.0 / eta_max - 1.0);
+            let l_base = 0.01 * t * w * (1.0 / eta_base - 1.0);
+            let c = (l_base + 0.395 * l_max) / 1.701;
+            let m = LossModel::fit(&p).unwrap();
+            assert_relative_eq!(m.k_c, l_max / 2.0 / (t * t), max_relative = 1e-12);
+            assert_relative_eq!(m.k_i, (l_max - 3.0 * c) / w, max_relative = 1e-12);
+            assert_relative_eq!(m.k_w, c / (w * w * w), max_relative = 1e-12);
+            assert_relative_eq!(m.c_0, 2.0 * c - l_max / 2.0, max_relative = 1e-12);
+        }
+    }
+
+    #[test]
+    fn fitted_coefficients_of_presets_are_physical() {
+        let car = LossModel::fit(&MotorParams::small_car()).unwrap();
+        assert_relative_eq!(car.k_c, 0.133_878_937, max_relative = 1e-8);
+        assert_relative_eq!(car.k_i, 1.198_505_354, max_relative = 1e-8);
+        assert_relative_eq!(car.k_w, 9.543_245_386e-6, max_relative = 1e-8);
+        assert_relative_eq!(car.c_0, 483.198_171_8, max_relative = 1e-8);
+        let truck = LossModel::fit(&MotorParams::small_truck()).unwrap();
+        assert_relative_eq!(truck.k_c, 0.059_554_835, max_relative = 1e-8);
+        assert_relative_eq!(truck.k_i, 2.541_729_605, max_relative = 1e-8);
+        assert_relative_eq!(truck.k_w, 2.274_035_240e-5, max_relative = 1e-8);
+        assert_relative_eq!(truck.c_0, 966.737_992_0, max_relative = 1e-8);
+    }
+
+    #[test]
+    fn model_reproduces_its_fitting_points() {
+        for p in presets() {
+            let (t, w, eta_max, eta_base) = fitting_points(&p);
+            let m = LossModel::fit(&p).unwrap();
+            assert_abs_diff_eq!(eta(&m, t, w), 0.935, epsilon = 1e-9);
+            assert_abs_diff_eq!(eta(&m, 0.1 * t, 0.1 * w), 0.58, epsilon = 1e-9);
+            assert_abs_diff_eq!(eta(&m, t, w), eta_max, epsilon = 1e-9);
+            assert_abs_diff_eq!(eta(&m, 0.1 * t, 0.1 * w), eta_base, epsilon = 1e-9);
+            // The same through the motor's reporting path.
+            let motor = Motor::new(&p, None).unwrap();
+            assert_abs_diff_eq!(motor.efficiency(t, w), 0.935, epsilon = 1e-9);
+            assert_abs_diff_eq!(motor.efficiency(0.1 * t, 0.1 * w), 0.58, epsilon = 1e-9);
+        }
+    }
+
+    #[test]
+    fn efficiency_gradient_vanishes_at_maximum() {
+        // Central differences with a relative step h; derivatives scaled to
+        // dη/d(ln x) so both axes compare. Truncation error ~ h² ≈ 1e-8.
+        let h = 1e-4;
+        for p in presets() {
+            let (t, w, _, _) = fitting_points(&p);
+            let m = LossModel::fit(&p).unwrap();
+            let d_t = |t: f64, w: f64| {
+                (eta(&m, t * (1.0 + h), w) - eta(&m, t * (1.0 - h), w)) / (2.0 * h)
+            };
+            let d_w = |t: f64, w: f64| {
+                (eta(&m, t, w * (1.0 + h)) - eta(&m, t, w * (1.0 - h))) / (2.0 * h)
+            };
+            assert_abs_diff_eq!(d_t(t, w), 0.0, epsilon = 1e-7);
+            assert_abs_diff_eq!(d_w(t, w), 0.0, epsilon = 1e-7);
+            // The check can see a gradient: 20 % off the point it is ~1e-2.
+            assert!(d_t(1.2 * t, w).abs() > 1e-3);
+            assert!(d_w(t, 1.2 * w).abs() > 1e-3);
+        }
+        let car = LossModel::fit(&MotorParams::small_car()).unwrap();
+        let (t, w) = (144.1, rpm(5300.0));
+        let d_t =
+            (eta(&car, 1.2 * t * (1.0 + h), w) - eta(&car, 1.2 * t * (1.0 - h), w)) / (2.0 * h);
+        assert_abs_diff_eq!(d_t, -0.011_118, epsilon = 1e-5);
+    }
+
+    #[test]
+    fn efficiency_is_lower_around_the_maximum() {
+        for p in presets() {
+            let (t, w, eta_max, _) = fitting_points(&p);
+            let m = LossModel::fit(&p).unwrap();
+            for r in [0.02, 0.1, 0.5] {
+                for k in 0..24 {
+                    let phi = f64::from(k) * std::f64::consts::TAU / 24.0;
+                    let (tk, wk) = (t * (1.0 + r * phi.cos()), w * (1.0 + r * phi.sin()));
+                    let e = eta(&m, tk, wk);
+                    assert!(
+                        e < eta_max - 1e-6,
+                        "η({tk}, {wk}) = {e} not below {eta_max}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn maximum_is_global_over_the_envelope() {
+        for p in presets() {
+            let motor = Motor::new(&p, None).unwrap();
+            for i in 1..=90 {
+                let w = motor.max_speed_radps() * f64::from(i) / 90.0;
+                for j in 1..=50 {
+                    let t = motor.max_torque_nm(w) * f64::from(j) / 50.0;
+                    assert!(motor.efficiency(t, w) <= p.max_efficiency + 1e-12);
+                    assert!(motor.efficiency(-t, w) <= p.max_efficiency + 1e-12);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn car_torque_envelope() {
+        let m = car();
+        assert_relative_eq!(m.max_speed_radps(), 9000.0 * std::f64::consts::PI / 30.0);
+        assert_abs_diff_eq!(m.max_torque_nm(0.0), 258.0);
+        assert_abs_diff_eq!(m.max_torque_nm(rpm(2000.0)), 258.0);
+        assert_relative_eq!(m.max_torque_nm(rpm(6000.0)), 108_000.0 / rpm(6000.0));
+        assert_abs_diff_eq!(m.max_torque_nm(rpm(6000.0)), 171.887, epsilon = 1e-3);
+        assert_abs_diff_eq!(m.max_torque_nm(rpm(9000.0)), 114.592, epsilon = 1e-3);
+        assert_eq!(m.max_torque_nm(rpm(9000.01)), 0.0);
+        assert_eq!(m.max_torque_nm(rpm(12_000.0)), 0.0);
+    }
+
+    #[test]
+    fn truck_power_limit_binds_from_2961_rpm() {
+        let m = truck();
+        let corner_radps = 160_000.0 / 516.0;
+        assert_abs_diff_eq!(corner_radps / RPM_TO_RADPS, 2961.02, epsilon = 0.01);
+        assert_abs_diff_eq!(m.max_torque_nm(rpm(2960.0)), 516.0);
+        assert_relative_eq!(m.max_torque_nm(corner_radps), 516.0, max_relative = 1e-12);
+        assert_relative_eq!(m.max_torque_nm(rpm(2962.0)), 160_000.0 / rpm(2962.0));
+        assert!(m.max_torque_nm(rpm(2962.0)) < 516.0);
+        // At 4000 rpm (the data sheet's corner) the power limit, not 516 Nm.
+        assert_abs_diff_eq!(m.max_torque_nm(rpm(4000.0)), 381.97, epsilon = 0.01);
+    }
+
+    #[test]
+    fn truck_maximum_point_sits_on_the_power_limit_within_rounding() {
+        // 305.6 Nm printed; the envelope at 5000 rpm is 305.577 Nm.
+        let exact = 160_000.0 / rpm(5000.0);
+        assert_abs_diff_eq!(exact, 305.577, epsilon = 1e-3);
+        assert!(MotorParams::small_truck().max_efficiency_torque_nm > exact);
+        assert!(Motor::new(&MotorParams::small_truck(), None).is_ok());
+        // Beyond the 0.1 % slack it is rejected.
+        let mut p = MotorParams::small_truck();
+        p.max_efficiency_torque_nm = 306.0;
+        let e = Motor::new(&p, None).unwrap_err();
+        assert_eq!(e.field, "motor.max_efficiency_torque_nm");
+        assert!(e.allowed.contains("305.58 Nm"), "{e}");
+    }
+
+    #[test]
+    fn generator_mode_returns_less_than_shaft_power() {
+        let m = car();
+        let w = rpm(3000.0);
+        let Efficiency::LossModel(losses) = m.efficiency_model() else {
+            panic!("preset uses the loss model");
+        };
+        let p_el = m.electrical_power_w(-100.0, w);
+        assert_relative_eq!(
+            p_el,
+            -100.0 * w + losses.loss_w(100.0, w),
+            max_relative = 1e-15
+        );
+        assert_abs_diff_eq!(p_el, -28_921.517, epsilon = 1e-3);
+        assert!(p_el > -100.0 * w);
+        assert_abs_diff_eq!(
+            m.efficiency(-100.0, w),
+            p_el / (-100.0 * w),
+            epsilon = 1e-15
+        );
+        // Motoring at the same point costs shaft power plus the same losses.
+        assert_relative_eq!(
+            m.electrical_power_w(100.0, w),
+            100.0 * w + losses.loss_w(100.0, w),
+            max_relative = 1e-15
+        );
+    }
+
+    #[test]
+    fn light_slow_braking_draws_power_and_reports_zero_efficiency() {
+        // -5 Nm at 500 rpm: |Tω| = 261.8 W < losses 550.6 W.
+        let m = car();
+        let p_el = m.electrical_power_w(-5.0, rpm(500.0));
+        assert_abs_diff_eq!(p_el, 288.869, epsilon = 1e-3);
+        assert_eq!(m.efficiency(-5.0, rpm(500.0)), 0.0);
+    }
+
+    #[test]
+    fn zero_torque_is_de_energised() {
+        let map = MotorMap::from_csv_str(GRID, "grid.csv").unwrap();
+        for m in [
+            car(),
+            truck(),
+            Motor::new(&MotorParams::small_car(), Some(map)).unwrap(),
+        ] {
+            for w in [0.0, rpm(1000.0), rpm(9000.0)] {
+                assert_eq!(m.electrical_power_w(0.0, w), 0.0);
+                assert_eq!(m.electrical_power_w(-0.0, w), 0.0);
+                assert_eq!(m.efficiency(0.0, w), 0.0);
+            }
+        }
+        // Standstill with torque: losses only, nothing delivered.
+        let c = car();
+        assert_abs_diff_eq!(
+            c.electrical_power_w(100.0, 0.0),
+            0.133_878_937 * 1e4 + 483.198_172,
+            epsilon = 1e-3
+        );
+        assert_eq!(c.efficiency(100.0, 0.0), 0.0);
+    }
+
+    /// Speeds 0/1000/3000 rpm × torques 0/100 Nm, rows shuffled, with
+    /// padding and a blank line.
+    const GRID: &str = "speed_rpm, torque_nm, efficiency\n\
+                        1000,100,0.9\n\
+                        0,0,0.5\n\
+                        \n\
+                        3000 , 0 , 0.8\n\
+                        0,100,0.7\n\
+                        3000,100,0.95\n\
+                        1000,0,0.6\n";
+
+    #[test]
+    fn map_parses_grid() {
+        let map = MotorMap::from_csv_str(GRID, "grid.csv").unwrap();
+        assert_eq!(map.speeds_rpm(), [0.0, 1000.0, 3000.0]);
+        assert_eq!(map.torques_nm(), [0.0, 100.0]);
+    }
+
+    #[test]
+    fn map_interpolates_bilinearly() {
+        let map = MotorMap::from_csv_str(GRID, "grid.csv").unwrap();
+        // Grid points exactly.
+        assert_abs_diff_eq!(map.efficiency(100.0, 1000.0), 0.9, epsilon = 1e-15);
+        assert_abs_diff_eq!(map.efficiency(0.0, 3000.0), 0.8, epsilon = 1e-15);
+        // (25 Nm, 500 rpm): 0.5 + 0.25·0.2 = 0.55 and 0.6 + 0.25·0.3 = 0.675,
+        // halfway: 0.6125.
+        assert_abs_diff_eq!(map.efficiency(25.0, 500.0), 0.6125, epsilon = 1e-15);
+        // (50 Nm, 2000 rpm): 0.75 and 0.875, halfway: 0.8125.
+        assert_abs_diff_eq!(map.efficiency(50.0, 2000.0), 0.8125, epsilon = 1e-15);
+        // Clamped: above both axes, the corner; beyond the speeds at 50 Nm,
+        // the 3000 rpm edge (0.8 + 0.5·0.15).
+        assert_abs_diff_eq!(map.efficiency(500.0, 10_000.0), 0.95, epsilon = 1e-15);
+        assert_abs_diff_eq!(map.efficiency(50.0, 4000.0), 0.875, epsilon = 1e-15);
+        assert_abs_diff_eq!(map.efficiency(50.0, -10.0), 0.6, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn motor_with_map_uses_it_in_both_modes() {
+        let map = MotorMap::from_csv_str(GRID, "grid.csv").unwrap();
+        let m = Motor::new(&MotorParams::small_car(), Some(map)).unwrap();
+        let w = rpm(2000.0);
+        assert_relative_eq!(
+            m.electrical_power_w(50.0, w),
+            50.0 * w / 0.8125,
+            max_relative = 1e-14
+        );
+        assert_relative_eq!(
+            m.electrical_power_w(-50.0, w),
+            -50.0 * w * 0.8125,
+            max_relative = 1e-14
+        );
+        assert_relative_eq!(m.efficiency(50.0, w), 0.8125, max_relative = 1e-14);
+        assert_relative_eq!(m.efficiency(-50.0, w), 0.8125, max_relative = 1e-14);
+        assert_eq!(m.efficiency(50.0, 0.0), 0.0);
+        // A map given with a file name is fine too (the caller loaded it).
+        let mut p = MotorParams::small_car();
+        p.efficiency_map_file = Some("maps/car.csv".into());
+        let map = MotorMap::from_csv_str(GRID, "maps/car.csv").unwrap();
+        assert!(matches!(
+            Motor::new(&p, Some(map)).unwrap().efficiency_model(),
+            Efficiency::Map(_)
+        ));
+    }
+
+    #[test]
+    fn map_errors_name_source_line_and_field() {
+        let err = |text: &str| MotorMap::from_csv_str(text, "m.csv").unwrap_err();
+        let h = "speed_rpm,torque_nm,efficiency\n";
+
+        assert_eq!(
+            err(""),
+            MotorMapError::Empty {
+                source_name: "m.csv".into()
+            }
+        );
+        assert_eq!(
+            err("\n  \n"),
+            MotorMapError::Empty {
+                source_name: "m.csv".into()
+            }
+        );
+
+        let e = err("\nspeed,torque_nm,efficiency\n0,0,0.5\n");
+        assert_eq!(
+            e,
+            MotorMapError::Header {
+                source_name: "m.csv".into(),
+                line: 2,
+                found: "speed,torque_nm,efficiency".into()
+            }
+        );
+        assert!(e.to_string().starts_with("m.csv:2: header `speed,"), "{e}");
+        assert!(matches!(
+            err("speed_rpm,torque_nm\n"),
+            MotorMapError::Header { line: 1, .. }
+        ));
+
+        let e = err(&format!("{h}0,0,0.5\n0,1\n"));
+        assert_eq!(
+            e,
+            MotorMapError::FieldCount {
+                source_name: "m.csv".into(),
+                line: 3,
+                found: 2
+            }
+        );
+        assert!(matches!(
+            err(&format!("{h}0,0,0.5,1\n")),
+            MotorMapError::FieldCount { found: 4, .. }
+        ));
+
+        let e = err(&format!("{h}0,x,0.5\n"));
+        assert_eq!(
+            e,
+            MotorMapError::NotNumeric {
+                source_name: "m.csv".into(),
+                line: 2,
+                field: "torque_nm",
+                text: "x".into()
+            }
+        );
+        assert_eq!(e.to_string(), "m.csv:2: torque_nm = `x` is not a number");
+        assert!(matches!(
+            err(&format!("{h}0,0,\n")),
+            MotorMapError::NotNumeric {
+                field: "efficiency",
+                ..
+            }
+        ));
+
+        let range = |text: &str| match err(text) {
+            MotorMapError::OutOfRange {
+                line,
+                field,
+                allowed,
+                ..
+            } => (line, field, allowed),
+            other => panic!("expected OutOfRange, got {other}"),
+        };
+        assert_eq!(
+            range(&format!("{h}0,0,0.5\n0,10,1.2\n")),
+            (3, "efficiency", "0 < x <= 1")
+        );
+        assert_eq!(
+            range(&format!("{h}0,0,0\n")),
+            (2, "efficiency", "0 < x <= 1")
+        );
+        assert_eq!(
+            range(&format!("{h}0,0,NaN\n")),
+            (2, "efficiency", "0 < x <= 1")
+        );
+        assert_eq!(
+            range(&format!("{h}-1,0,0.5\n")),
+            (2, "speed_rpm", "finite, >= 0")
+        );
+        assert_eq!(
+            range(&format!("{h}inf,0,0.5\n")),
+            (2, "speed_rpm", "finite, >= 0")
+        );
+        assert_eq!(
+            range(&format!("{h}0,-5,0.5\n")),
+            (2, "torque_nm", "finite, >= 0")
+        );
+        assert_eq!(
+            err(&format!("{h}0,10,1.2\n")).to_string(),
+            "m.csv:2: efficiency = 1.2 not allowed (allowed: 0 < x <= 1)"
+        );
+
+        let e = err(&format!("{h}0,0,0.5\n0,1,0.5\n1,0,0.5\n1,1,0.5\n0,1,0.6\n"));
+        assert_eq!(
+            e,
+            MotorMapError::Duplicate {
+                source_name: "m.csv".into(),
+                line: 6,
+                speed_rpm: 0.0,
+                torque_nm: 1.0,
+                first_line: 3
+            }
+        );
+
+        let e = err(&format!("{h}0,0,0.5\n0,1,0.5\n1,0,0.5\n"));
+        assert_eq!(
+            e,
+            MotorMapError::MissingPoint {
+                source_name: "m.csv".into(),
+                speed_rpm: 1.0,
+                torque_nm: 1.0
+            }
+        );
+        assert!(e.to_string().contains("grid not rectangular"), "{e}");
+
+        assert_eq!(
+            err(&format!("{h}0,0,0.5\n0,1,0.5\n")),
+            MotorMapError::TooFewValues {
+                source_name: "m.csv".into(),
+                axis: "speed_rpm",
+                count: 1
+            }
+        );
+        assert_eq!(
+            err(&format!("{h}0,0,0.5\n1,0,0.5\n")),
+            MotorMapError::TooFewValues {
+                source_name: "m.csv".into(),
+                axis: "torque_nm",
+                count: 1
+            }
+        );
+        assert_eq!(
+            err(h),
+            MotorMapError::TooFewValues {
+                source_name: "m.csv".into(),
+                axis: "speed_rpm",
+                count: 0
+            }
+        );
+    }
+
+    #[test]
+    fn validation_rejects_each_bad_value_with_its_field() {
+        type Case = (&'static str, fn(&mut MotorParams));
+        let cases: [Case; 23] = [
+            ("rated_power_kw", |p| p.rated_power_kw = 0.0),
+            ("rated_power_kw", |p| p.rated_power_kw = f64::NAN),
+            ("peak_power_kw", |p| p.peak_power_kw = -1.0),
+            ("peak_power_kw", |p| p.peak_power_kw = 70.0),
+            ("corner_speed_rpm", |p| p.corner_speed_rpm = f64::NAN),
+            ("corner_speed_rpm", |p| p.corner_speed_rpm = 9000.0),
+            ("max_speed_rpm", |p| p.max_speed_rpm = f64::INFINITY),
+            ("rated_torque_nm", |p| p.rated_torque_nm = 0.0),
+            ("peak_torque_nm", |p| p.peak_torque_nm = -5.0),
+            ("peak_torque_nm", |p| p.peak_torque_nm = 190.0),
+            ("max_efficiency_speed_rpm", |p| {
+                p.max_efficiency_speed_rpm = 0.0
+            }),
+            ("max_efficiency_speed_rpm", |p| {
+                p.max_efficiency_speed_rpm = 9500.0
+            }),
+            ("max_efficiency_torque_nm", |p| {
+                p.max_efficiency_torque_nm = f64::NAN
+            }),
+            ("max_efficiency_torque_nm", |p| {
+                p.max_efficiency_torque_nm = 200.0
+            }),
+            ("max_efficiency", |p| p.max_efficiency = 0.0),
+            ("max_efficiency", |p| p.max_efficiency = 1.01),
+            ("max_efficiency", |p| p.max_efficiency = 1.0),
+            ("base_efficiency", |p| p.base_efficiency = 0.0),
+            ("base_efficiency", |p| p.base_efficiency = f64::NAN),
+            ("base_efficiency", |p| p.base_efficiency = 0.935),
+            ("base_efficiency", |p| p.base_efficiency = 0.9),
+            ("base_efficiency", |p| p.base_efficiency = 0.3),
+            ("efficiency_map_file", |p| {
+                p.efficiency_map_file = Some("car.csv".into())
+            }),
+        ];
+        for (field, spoil) in cases {
+            let mut p = MotorParams::small_car();
+            spoil(&mut p);
+            let e = Motor::new(&p, None).unwrap_err();
+            assert_eq!(e.field, format!("motor.{field}"), "{e}");
+            assert!(
+                e.to_string().starts_with(&format!("motor.{field} = ")),
+                "{e}"
+            );
+            assert!(!e.allowed.is_empty());
+        }
+    }
+
+    #[test]
+    fn validation_messages_state_the_allowed_range() {
+        let with = |spoil: fn(&mut MotorParams)| {
+            let mut p = MotorParams::small_car();
+            spoil(&mut p);
+            Motor::new(&p, None).unwrap_err().to_string()
+        };
+        assert_eq!(
+            with(|p| p.peak_power_kw = 70.0),
+            "motor.peak_power_kw = 70 is not allowed (allowed: >= rated_power_kw = 80)"
+        );
+        assert_eq!(
+            with(|p| p.corner_speed_rpm = 9000.0),
+            "motor.corner_speed_rpm = 9000 is not allowed (allowed: < max_speed_rpm = 9000)"
+        );
+        assert_eq!(
+            with(|p| p.max_efficiency = 1.01),
+            "motor.max_efficiency = 1.01 is not allowed (allowed: 0 < x <= 1)"
+        );
+        assert!(with(|p| p.max_efficiency_torque_nm = 200.0).contains("194.59 Nm"));
+        // Outside the band where every loss coefficient stays >= 0.
+        let e = with(|p| p.base_efficiency = 0.9);
+        assert!(e.contains("0.4554 <= x <= 0.8262"), "{e}");
+        assert!(with(|p| p.base_efficiency = 0.3).contains("0.4554 <= x <= 0.8262"));
+    }
+
+    #[test]
+    fn fit_band_edges_give_a_zero_coefficient() {
+        // The band's edges are where C_0 (upper) or k_i (lower) reaches 0.
+        let (lo, hi) = (0.455_431_076_473_454_1, 0.826_245_443_499_392_8);
+        let mut p = MotorParams::small_car();
+        p.base_efficiency = hi;
+        let m = LossModel::fit(&p).unwrap();
+        assert_abs_diff_eq!(m.c_0, 0.0, epsilon = 1e-9);
+        p.base_efficiency = lo;
+        let m = LossModel::fit(&p).unwrap();
+        assert_abs_diff_eq!(m.k_i, 0.0, epsilon = 1e-9);
+    }
+
+    #[test]
+    fn params_round_trip_through_toml() {
+        for p in presets() {
+            let text = toml::to_string(&p).unwrap();
+            assert!(!text.contains("efficiency_map_file"));
+            assert_eq!(toml::from_str::<MotorParams>(&text).unwrap(), p);
+        }
+        let mut p = MotorParams::small_truck();
+        p.efficiency_map_file = Some("maps/truck.csv".into());
+        assert_eq!(
+            toml::from_str::<MotorParams>(&toml::to_string(&p).unwrap()).unwrap(),
+            p
+        );
+
+        let text = toml::to_string(&MotorParams::small_car()).unwrap();
+        let unknown = format!("{text}max_power_kw = 100.0\n");
+        let e = toml::from_str::<MotorParams>(&unknown).unwrap_err();
+        assert!(e.to_string().contains("max_power_kw"), "{e}");
+        let missing = text.replace("base_efficiency = 0.58\n", "");
+        assert!(toml::from_str::<MotorParams>(&missing).is_err());
+    }
+
+    #[test]
+    fn params_accessor_returns_the_data_sheet() {
+        assert_eq!(car().params(), &MotorParams::small_car());
+        assert_eq!(truck().params(), &MotorParams::small_truck());
+    }
+
+    proptest! {
+        #[test]
+        fn losses_are_positive_inside_the_envelope(
+            is_truck in any::<bool>(),
+            speed_frac in 1e-6_f64..=1.0,
+            torque_frac in 1e-6_f64..=1.0,
+        ) {
+            let m = if is_truck { truck() } else { car() };
+            let w = speed_frac * m.max_speed_radps();
+            let t = torque_frac * m.max_torque_nm(w);
+            prop_assert!(m.electrical_power_w(t, w) > t * w);
+            prop_assert!(m.electrical_power_w(-t, w) > -t * w);
+        }
+
+        #[test]
+        fn map_stays_within_its_grid_values(t in -100.0_f64..500.0, s in -1000.0_f64..10_000.0) {
+            let map = MotorMap::from_csv_str(GRID, "grid.csv").unwrap();
+            let e = map.efficiency(t.abs(), s);
+            prop_assert!((0.5..=0.95).contains(&e), "η({t}, {s}) = {e}");
         }
     }
 }
