@@ -185,7 +185,7 @@ impl LossModel {
     /// [  s²   s    s³  1 ] [d]   [ L_b]
     /// ```
     ///
-    /// (by hand: `a = L*/2`, `c = (L_b + 0.395·L*)/1.701`, `b = L* − 3c`,
+    /// (by hand, for s = 0.1: `a = L*/2`, `c = (L_b + 0.395·L*)/1.701`, `b = L* − 3c`,
     /// `d = 2c − L*/2`), then `k_c = a/T*²`, `k_i = b/ω*`, `k_w = c/ω*³`.
     ///
     /// With every coefficient ≥ 0, `L/P = k_c·T/ω + k_i/T + k_w·ω²/T + C_0/(T·ω)`
