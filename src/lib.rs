@@ -5,3 +5,4 @@ pub mod climate;
 pub mod cycles;
 pub mod model;
 pub mod rng;
+pub mod sim;

@@ -13,6 +13,7 @@ pub mod inverter;
 pub mod motor;
 pub mod terrain;
 pub mod tire;
+pub mod vehicle;
 
 use std::fmt;
 

@@ -1,0 +1,146 @@
+//! The per-trip summary (MODEL.md §12).
+
+use serde::Serialize;
+
+/// How a trip ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TripStatus {
+    /// The whole cycle was driven.
+    Completed,
+    /// The battery reached the bottom of its window (or could not meet the
+    /// demand) before the end of the cycle.
+    BatteryEmpty,
+}
+
+impl TripStatus {
+    /// Name as in output columns.
+    pub fn name(self) -> &'static str {
+        match self {
+            TripStatus::Completed => "completed",
+            TripStatus::BatteryEmpty => "battery_empty",
+        }
+    }
+}
+
+/// Everything a trip reports. Energies in kWh are battery-side stored energy
+/// (counted at nominal voltage) unless the name says `dc` or `wheel`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TripSummary {
+    /// How the trip ended.
+    pub status: TripStatus,
+    /// Steps simulated.
+    pub steps: u64,
+    /// Step, s.
+    pub dt_s: f64,
+    /// Distance driven, km.
+    pub distance_km: f64,
+    /// Distance of the target trace over the simulated time, km.
+    pub target_distance_km: f64,
+    /// Duration, s.
+    pub duration_s: f64,
+    /// Total vehicle mass, kg.
+    pub mass_kg: f64,
+    /// Net stored energy taken from the battery, kWh (preheating included).
+    pub battery_energy_kwh: f64,
+    /// Net battery energy per 100 km, kWh/100 km.
+    pub consumption_kwh_per_100km: f64,
+    /// Usable capacity / consumption per km, km.
+    pub range_km: f64,
+    /// Usable capacity of the SoC window, kWh.
+    pub usable_capacity_kwh: f64,
+    /// State of charge at departure (after preheating).
+    pub start_soc: f64,
+    /// State of charge at the end.
+    pub end_soc: f64,
+    /// Stored energy the trip would have consumed more without regeneration, kWh.
+    pub recuperated_kwh: f64,
+    /// Stored energy that actually entered the battery while charging, kWh.
+    pub energy_into_battery_kwh: f64,
+    /// Recuperated energy / energy available at the wheels while braking.
+    pub recuperation_factor: f64,
+    /// Net energy + recuperated energy, kWh.
+    pub energy_without_recuperation_kwh: f64,
+    /// DC energy delivered while discharging / stored energy debited while discharging.
+    pub battery_efficiency: f64,
+    /// Battery energy attributed to traction (net of recuperation), kWh.
+    pub traction_kwh: f64,
+    /// Battery energy attributed to accessories, kWh.
+    pub accessories_kwh: f64,
+    /// Battery energy attributed to battery heating and cooling, kWh.
+    pub heating_kwh: f64,
+    /// Consumption share of air drag, without the recuperation credit.
+    pub share_air: f64,
+    /// Share of rolling resistance.
+    pub share_rolling: f64,
+    /// Share of gravity.
+    pub share_gravity: f64,
+    /// Share of inertia.
+    pub share_inertia: f64,
+    /// Share of accessories.
+    pub share_accessories: f64,
+    /// Share of battery heating (and cooling).
+    pub share_heating: f64,
+    /// Air share with the recuperation credited to inertia and gravity.
+    pub share_air_credited: f64,
+    /// Rolling share, credited.
+    pub share_rolling_credited: f64,
+    /// Gravity share, credited.
+    pub share_gravity_credited: f64,
+    /// Inertia share, credited.
+    pub share_inertia_credited: f64,
+    /// Accessory share, credited.
+    pub share_accessories_credited: f64,
+    /// Heating share, credited.
+    pub share_heating_credited: f64,
+    /// DC energy of the air conditioning (or cabin cooling), kWh.
+    pub air_conditioning_dc_kwh: f64,
+    /// DC energy of the seat heating, kWh.
+    pub seat_heating_dc_kwh: f64,
+    /// DC energy of the instruments, kWh.
+    pub instruments_dc_kwh: f64,
+    /// DC energy of the lighting, kWh.
+    pub lighting_dc_kwh: f64,
+    /// DC energy of the servo steering, kWh.
+    pub servo_steering_dc_kwh: f64,
+    /// DC energy of cabin heating and blower (extension), kWh.
+    pub cabin_heating_dc_kwh: f64,
+    /// DC energy of all accessories, kWh.
+    pub accessories_dc_kwh: f64,
+    /// Heating strategy that ran (`none`, `preheat`, `en_route`).
+    pub heating_strategy: &'static str,
+    /// Preheating at departure, K (0 unless preheated).
+    pub preheat_k: f64,
+    /// DC energy of battery heating (preheat or en route), kWh.
+    pub heating_dc_kwh: f64,
+    /// DC energy of battery cooling (extension), kWh.
+    pub cooling_dc_kwh: f64,
+    /// Largest shortfall of actual below target speed, km/h.
+    pub max_speed_shortfall_kmh: f64,
+    /// Target distance minus driven distance, km.
+    pub distance_lost_km: f64,
+    /// Steps on which the vehicle could not follow the trace.
+    pub trace_miss_steps: u64,
+    /// Mean ambient temperature over the trip, °C.
+    pub mean_ambient_c: f64,
+    /// Battery temperature at departure (after preheating), °C.
+    pub start_battery_c: f64,
+    /// Maximum battery temperature, °C.
+    pub max_battery_c: f64,
+    /// Positive tractive energy at the wheels, kWh.
+    pub positive_wheel_kwh: f64,
+    /// Negative tractive energy at the wheels (braking, as a positive number), kWh.
+    pub negative_wheel_kwh: f64,
+    /// Work of air drag at the wheels, kWh (positive).
+    pub work_air_kwh: f64,
+    /// Work of rolling resistance, kWh (positive).
+    pub work_rolling_kwh: f64,
+    /// Work of gravity, kWh (signed: net climbing positive).
+    pub work_gravity_kwh: f64,
+    /// Work of inertia, kWh (signed: kinetic energy gained).
+    pub work_inertia_kwh: f64,
+    /// Friction brake energy at the wheels, kWh.
+    pub brake_friction_kwh: f64,
+    /// Net DC energy of the drive (inverter input minus output), kWh.
+    pub drive_dc_kwh: f64,
+}
