@@ -6,3 +6,4 @@ pub mod cycles;
 pub mod model;
 pub mod rng;
 pub mod sim;
+pub mod sweep;
