@@ -1,0 +1,112 @@
+//! The command line (clap). Only this module prints for people; `main.rs`
+//! stays thin. Raw arguments are parsed first, turned into checked
+//! configuration, and nothing runs until that has fully succeeded.
+
+mod trip;
+
+use clap::{Parser, Subcommand};
+use std::fmt;
+use std::process::ExitCode;
+
+/// A failure of a command, with the exit code it maps to.
+#[derive(Debug)]
+pub struct CliError {
+    /// 1: runtime failure; 2: bad input.
+    pub code: u8,
+    /// The message with its whole chain.
+    pub message: String,
+}
+
+impl CliError {
+    /// Bad input (exit code 2), with the error's whole chain of causes.
+    pub fn input(e: impl Into<Box<dyn std::error::Error>>) -> Self {
+        Self {
+            code: 2,
+            message: chain(e.into().as_ref()),
+        }
+    }
+    /// Runtime failure (exit code 1).
+    pub fn runtime(e: impl fmt::Display) -> Self {
+        Self {
+            code: 1,
+            message: e.to_string(),
+        }
+    }
+}
+
+/// An error and all its causes, `outer: inner: innermost`.
+pub fn chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        let t = c.to_string();
+        if !s.contains(&t) {
+            s.push_str(": ");
+            s.push_str(&t);
+        }
+        cur = c.source();
+    }
+    s
+}
+
+/// Predicts the real-world energy consumption and range of electric cars and
+/// trucks, for single trips and large sensitivity sweeps.
+#[derive(Debug, Parser)]
+#[command(name = "evsweep", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Simulate one trip and print its summary.
+    Trip(Box<trip::TripArgs>),
+    /// List the built-in drive cycles.
+    Cycles {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print a vehicle preset as TOML (copy it, edit it, pass it with --vehicle-file).
+    Vehicle {
+        /// Preset name: small_car or small_truck.
+        name: String,
+    },
+}
+
+/// Runs the command line and returns the process exit code.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", e.message);
+            ExitCode::from(e.code)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Trip(args) => trip::run(*args),
+        Command::Cycles { json } => trip::cycles(json),
+        Command::Vehicle { name } => match crate::model::vehicle::preset_text(&name) {
+            Some(t) => {
+                print!("{t}");
+                Ok(())
+            }
+            None => Err(CliError::input(format!(
+                "unknown vehicle preset '{name}' (allowed: {})",
+                crate::model::vehicle::PRESET_NAMES.join(", ")
+            ))),
+        },
+    }
+}

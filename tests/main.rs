@@ -1,0 +1,6 @@
+//! Integration tests: one binary (see STYLE.md).
+
+mod common;
+mod model_reference;
+mod trip_cli;
+mod trip_invariants;
