@@ -146,7 +146,7 @@ impl Accessories {
             if !(c.cooling_cop.is_finite() && c.cooling_cop > 0.0) {
                 return Err(ParamError::new("cabin.cooling_cop", c.cooling_cop, "> 0"));
             }
-            if !(c.cooling_above_c >= c.heating_setpoint_c) {
+            if c.cooling_above_c.is_nan() || c.cooling_above_c < c.heating_setpoint_c {
                 return Err(ParamError::new(
                     "cabin.cooling_above_c",
                     c.cooling_above_c,

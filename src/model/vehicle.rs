@@ -248,7 +248,7 @@ impl VehicleSpec {
                 ),
             ));
         }
-        if m.technology_years.windows(2).any(|w| !(w[1] > w[0])) {
+        if m.technology_years.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) {
             return Err(ParamError::new(
                 "mass.technology_years",
                 format!("{:?}", m.technology_years),
@@ -427,7 +427,8 @@ mod tests {
     #[test]
     fn validation_names_the_field() {
         let base = VehicleSpec::preset("small_car").unwrap();
-        let cases: Vec<(Box<dyn Fn(&mut VehicleSpec)>, &str)> = vec![
+        type Edit = Box<dyn Fn(&mut VehicleSpec)>;
+        let cases: Vec<(Edit, &str)> = vec![
             (Box::new(|s| s.mass.payload_kg = -10.0), "mass.payload_kg"),
             (
                 Box::new(|s| s.body.drag_coefficient = 0.0),

@@ -796,7 +796,7 @@ struct Acc {
 pub fn heating_candidates(strategy: HeatingStrategy, t_batt_c: f64, v: &Vehicle) -> Vec<Heat> {
     let t0 = v.battery.voltage.t0_c;
     let max_k = v.battery.max_preheat_k.min(t0 - t_batt_c);
-    if !(max_k > 0.0) {
+    if max_k.is_nan() || max_k <= 0.0 {
         // At or above T0 heating brings nothing (f1, f2 saturate).
         return vec![Heat::None];
     }
