@@ -4,6 +4,7 @@
 pub mod climate;
 pub mod cycles;
 pub mod model;
+pub mod output;
 pub mod rng;
 pub mod sim;
 pub mod sweep;

@@ -1,0 +1,450 @@
+//! Record batches of the three tables: summary, time series, design matrix
+//! (pure, no IO).
+//!
+//! Column names carry units. Time series values are `Float32` (7 significant
+//! digits, far finer than the model's accuracy, half the bytes) except
+//! `time_s`, kept `Float64` so that step times stay exact and decimation by
+//! `every_s` can be redone on the data.
+
+use super::columns::{check_width, dict_utf8, AxisColumns, ColumnBuilder, ColumnKind};
+use super::{OutputError, Result};
+use crate::sim::record::StepRecord;
+use crate::sim::summary::TripSummary;
+use crate::sweep::cell::{CellId, ParamValue};
+use arrow_array::builder::StringDictionaryBuilder;
+use arrow_array::types::Int32Type;
+use arrow_array::{
+    ArrayRef, DictionaryArray, Float32Array, Float64Array, Int32Array, RecordBatch, StringArray,
+    UInt32Array, UInt64Array,
+};
+use arrow_schema::{DataType, Field, Schema, SchemaRef};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// One summary row: a cell, its axis values and its result.
+#[derive(Debug, Clone, Copy)]
+pub struct SummaryRow<'a> {
+    /// The cell's stable id.
+    pub cell_id: CellId,
+    /// The cell's position in the expanded grid.
+    pub cell_index: u64,
+    /// The cell's axis values, in [`AxisColumns::names`] order.
+    pub axes: &'a [ParamValue],
+    /// The trip summary, or the cell's error message.
+    pub result: std::result::Result<&'a TripSummary, &'a str>,
+}
+
+/// How a summary field becomes a column.
+#[derive(Clone, Copy)]
+enum SummaryField {
+    F64(fn(&TripSummary) -> f64),
+    U64(fn(&TripSummary) -> u64),
+    Str(fn(&TripSummary) -> &'static str),
+}
+
+macro_rules! summary_fields {
+    ($($kind:ident $name:ident),* $(,)?) => {
+        /// Names of the `TripSummary` columns of the summary, in order
+        /// (after `cell_id`, `cell_index`, the axes, `cell_status`, `error`).
+        pub const SUMMARY_COLUMNS: &[&str] = &[$(stringify!($name)),*];
+        /// Every `TripSummary` field, in declaration order, with its column name.
+        const SUMMARY_FIELDS: &[(&str, SummaryField)] = &[
+            $((stringify!($name), summary_fields!(@field $kind $name))),*
+        ];
+    };
+    (@field f64 $name:ident) => { SummaryField::F64(|s| s.$name) };
+    (@field u64 $name:ident) => { SummaryField::U64(|s| s.$name) };
+    (@field str $name:ident) => { SummaryField::Str(|s| s.$name) };
+    (@field status $name:ident) => { SummaryField::Str(|s| s.$name.name()) };
+}
+
+summary_fields! {
+    status status, u64 steps, f64 dt_s, f64 distance_km, f64 target_distance_km,
+    f64 duration_s, f64 mass_kg, f64 battery_energy_kwh, f64 consumption_kwh_per_100km,
+    f64 range_km, f64 usable_capacity_kwh, f64 start_soc, f64 end_soc, f64 recuperated_kwh,
+    f64 energy_into_battery_kwh, f64 recuperation_factor, f64 energy_without_recuperation_kwh,
+    f64 battery_efficiency, f64 traction_kwh, f64 accessories_kwh, f64 heating_kwh,
+    f64 share_air, f64 share_rolling, f64 share_gravity, f64 share_inertia,
+    f64 share_accessories, f64 share_heating, f64 share_air_credited,
+    f64 share_rolling_credited, f64 share_gravity_credited, f64 share_inertia_credited,
+    f64 share_accessories_credited, f64 share_heating_credited, f64 air_conditioning_dc_kwh,
+    f64 seat_heating_dc_kwh, f64 instruments_dc_kwh, f64 lighting_dc_kwh,
+    f64 servo_steering_dc_kwh, f64 cabin_heating_dc_kwh, f64 accessories_dc_kwh,
+    str heating_strategy, f64 preheat_k, f64 heating_dc_kwh, f64 cooling_dc_kwh,
+    f64 max_speed_shortfall_kmh, f64 distance_lost_km, u64 trace_miss_steps,
+    f64 mean_ambient_c, f64 start_battery_c, f64 max_battery_c, f64 positive_wheel_kwh,
+    f64 negative_wheel_kwh, f64 work_air_kwh, f64 work_rolling_kwh, f64 work_gravity_kwh,
+    f64 work_inertia_kwh, f64 brake_friction_kwh, f64 drive_dc_kwh,
+}
+
+const KMH_PER_MPS: f64 = 3.6;
+const KW_PER_W: f64 = 1e-3;
+
+macro_rules! step_fields {
+    ($($name:ident = |$r:ident| $e:expr),* $(,)?) => {
+        /// Names of the `Float32` step columns, in order (after `cell_id`,
+        /// the axis columns, `step` and `time_s`).
+        pub const STEP_COLUMNS: &[&str] = &[$(stringify!($name)),*];
+        const N_STEP: usize = STEP_COLUMNS.len();
+        /// One step's values in output units, in `STEP_COLUMNS` order.
+        #[inline(always)]
+        fn step_values(r: &StepRecord) -> [f32; N_STEP] {
+            // Narrowing to f32 is the point: 7 significant digits.
+            [$({ let $r = r; ($e) as f32 }),*]
+        }
+    };
+}
+
+step_fields! {
+    target_speed_kmh = |r| r.target_speed_mps * KMH_PER_MPS,
+    speed_kmh = |r| r.speed_mps * KMH_PER_MPS,
+    accel_mps2 = |r| r.accel_mps2,
+    position_m = |r| r.position_m,
+    elevation_m = |r| r.elevation_m,
+    grade_frac = |r| r.grade_frac,
+    ambient_c = |r| r.ambient_c,
+    tire_c = |r| r.tire_c,
+    battery_c = |r| r.battery_c,
+    c_r = |r| r.c_r,
+    f_air_n = |r| r.f_air_n,
+    f_roll_n = |r| r.f_roll_n,
+    f_grade_n = |r| r.f_grade_n,
+    f_inertia_n = |r| r.f_inertia_n,
+    wheel_power_kw = |r| r.wheel_power_w * KW_PER_W,
+    motor_speed_radps = |r| r.motor_speed_radps,
+    motor_torque_nm = |r| r.motor_torque_nm,
+    motor_efficiency = |r| r.motor_efficiency,
+    motor_electrical_kw = |r| r.motor_electrical_w * KW_PER_W,
+    drive_dc_kw = |r| r.drive_dc_w * KW_PER_W,
+    accessory_kw = |r| r.accessory_w * KW_PER_W,
+    heater_kw = |r| r.heater_w * KW_PER_W,
+    battery_kw = |r| r.battery_w * KW_PER_W,
+    voltage_norm = |r| r.voltage_norm,
+    soc = |r| r.soc,
+    brake_friction_kw = |r| r.brake_friction_w * KW_PER_W,
+}
+
+/// The stored (non-partition) axis fields.
+fn axis_fields(axes: &AxisColumns, kinds: &[ColumnKind]) -> Vec<Field> {
+    axes.stored()
+        .into_iter()
+        .map(|i| Field::new(&*axes.names[i], kinds[i].data_type(), false))
+        .collect()
+}
+
+/// The summary schema for `axes` with column kinds `kinds` (one per axis):
+/// `cell_id` Utf8, `cell_index` UInt64, the non-partition axes,
+/// `cell_status` Dictionary(Int32, Utf8) (`ok` | `failed`), `error` Utf8
+/// (null unless failed), then every `TripSummary` field by its name
+/// (Float64, UInt64 for counts, Dictionary(Int32, Utf8) for names), all
+/// nullable (null for failed cells).
+pub fn summary_schema(axes: &AxisColumns, kinds: &[ColumnKind]) -> SchemaRef {
+    let mut f = vec![
+        Field::new("cell_id", DataType::Utf8, false),
+        Field::new("cell_index", DataType::UInt64, false),
+    ];
+    f.extend(axis_fields(axes, kinds));
+    f.push(Field::new("cell_status", dict_utf8(), false));
+    f.push(Field::new("error", DataType::Utf8, true));
+    for (name, kind) in SUMMARY_FIELDS {
+        let t = match kind {
+            SummaryField::F64(_) => DataType::Float64,
+            SummaryField::U64(_) => DataType::UInt64,
+            SummaryField::Str(_) => dict_utf8(),
+        };
+        f.push(Field::new(*name, t, true));
+    }
+    Arc::new(Schema::new(f))
+}
+
+/// The summary of `rows` (see [`summary_schema`]); partition columns are
+/// left out (they live in the directory names). Column kinds are
+/// `axes.kinds` or inferred from these rows.
+pub fn summary_batch(axes: &AxisColumns, rows: &[SummaryRow]) -> Result<RecordBatch> {
+    let kinds = axes.kinds_for(rows.iter().map(|r| r.axes))?;
+    summary_batch_with(axes, &kinds, rows)
+}
+
+pub(crate) fn summary_batch_with(
+    axes: &AxisColumns,
+    kinds: &[ColumnKind],
+    rows: &[SummaryRow],
+) -> Result<RecordBatch> {
+    let n = rows.len();
+    for (i, r) in rows.iter().enumerate() {
+        check_width(i, axes.names.len(), r.axes.len())?;
+    }
+    let mut cols: Vec<ArrayRef> = Vec::with_capacity(SUMMARY_FIELDS.len() + 8);
+    cols.push(Arc::new(StringArray::from_iter_values(
+        rows.iter().map(|r| r.cell_id.to_string()),
+    )));
+    cols.push(Arc::new(UInt64Array::from_iter_values(
+        rows.iter().map(|r| r.cell_index),
+    )));
+    for i in axes.stored() {
+        let mut b = ColumnBuilder::new(kinds[i], n);
+        for (row, r) in rows.iter().enumerate() {
+            b.push_n(&r.axes[i], 1, &axes.names[i], row)?;
+        }
+        cols.push(b.finish()?);
+    }
+    let status: DictionaryArray<Int32Type> = rows
+        .iter()
+        .map(|r| if r.result.is_ok() { "ok" } else { "failed" })
+        .collect();
+    cols.push(Arc::new(status));
+    cols.push(Arc::new(
+        rows.iter().map(|r| r.result.err()).collect::<StringArray>(),
+    ));
+    for (_, field) in SUMMARY_FIELDS {
+        let ok = rows.iter().map(|r| r.result.ok());
+        let a: ArrayRef = match *field {
+            SummaryField::F64(get) => Arc::new(ok.map(|s| s.map(get)).collect::<Float64Array>()),
+            SummaryField::U64(get) => Arc::new(ok.map(|s| s.map(get)).collect::<UInt64Array>()),
+            SummaryField::Str(get) => {
+                let mut b = StringDictionaryBuilder::<Int32Type>::new();
+                for s in ok {
+                    b.append_option(s.map(get));
+                }
+                Arc::new(b.finish())
+            }
+        };
+        cols.push(a);
+    }
+    Ok(RecordBatch::try_new(summary_schema(axes, kinds), cols)?)
+}
+
+/// The time-series schema for `axes` with column kinds `kinds`:
+/// `cell_id` Dictionary(Int32, Utf8) (the 16-hex-digit id, as in the
+/// summary, joinable on it), the non-partition axes, `step` UInt32 (0-based
+/// index of the step in the trip), `time_s` Float64 (end of the step), then
+/// the [`STEP_COLUMNS`] as Float32; none nullable.
+pub fn timeseries_schema(axes: &AxisColumns, kinds: &[ColumnKind]) -> SchemaRef {
+    let mut f = vec![Field::new("cell_id", dict_utf8(), false)];
+    f.extend(axis_fields(axes, kinds));
+    f.push(Field::new("step", DataType::UInt32, false));
+    f.push(Field::new("time_s", DataType::Float64, false));
+    f.extend(
+        STEP_COLUMNS
+            .iter()
+            .map(|n| Field::new(*n, DataType::Float32, false)),
+    );
+    Arc::new(Schema::new(f))
+}
+
+/// Whether a step at `time_s` is kept when decimating to one every `every_s`
+/// seconds: `time_s` is a multiple of `every_s` within 1e-9 s.
+#[inline]
+fn keep_step(time_s: f64, every_s: f64) -> bool {
+    let q = (time_s / every_s).round();
+    (time_s - q * every_s).abs() <= 1e-9
+}
+
+fn check_every(every_s: Option<f64>) -> Result<()> {
+    match every_s {
+        Some(e) if !(e.is_finite() && e > 0.0) => Err(OutputError::InvalidEvery { every_s: e }),
+        _ => Ok(()),
+    }
+}
+
+/// Kept step indices of one trip.
+fn kept(
+    records: &[StepRecord],
+    every_s: Option<f64>,
+) -> impl Iterator<Item = (usize, &StepRecord)> {
+    records
+        .iter()
+        .enumerate()
+        .filter(move |(_, r)| every_s.is_none_or(|e| keep_step(r.time_s, e)))
+}
+
+/// The time series of `cells` (see [`timeseries_schema`]), one row per cell
+/// and kept step; with `every_s`, only steps whose `time_s` is a multiple
+/// of `every_s` (within 1e-9 s) are kept. Partition columns are left out.
+/// Column kinds are `axes.kinds` or inferred from these cells.
+pub fn timeseries_batch(
+    axes: &AxisColumns,
+    cells: &[(CellId, &[ParamValue], &[StepRecord])],
+    every_s: Option<f64>,
+) -> Result<RecordBatch> {
+    let kinds = axes.kinds_for(cells.iter().map(|c| c.1))?;
+    timeseries_batch_with(axes, &kinds, cells, every_s)
+}
+
+pub(crate) fn timeseries_batch_with(
+    axes: &AxisColumns,
+    kinds: &[ColumnKind],
+    cells: &[(CellId, &[ParamValue], &[StepRecord])],
+    every_s: Option<f64>,
+) -> Result<RecordBatch> {
+    check_every(every_s)?;
+    // Kept rows per cell, counted first so every column is allocated once.
+    let counts: Vec<usize> = match every_s {
+        None => cells.iter().map(|c| c.2.len()).collect(),
+        Some(_) => cells.iter().map(|c| kept(c.2, every_s).count()).collect(),
+    };
+    let rows: usize = counts.iter().sum();
+
+    let mut ids: HashMap<CellId, i32> = HashMap::with_capacity(cells.len());
+    let mut id_values: Vec<String> = Vec::with_capacity(cells.len());
+    let mut id_keys: Vec<i32> = Vec::with_capacity(rows);
+    let stored = axes.stored();
+    let mut axis_builders: Vec<ColumnBuilder> = stored
+        .iter()
+        .map(|&i| ColumnBuilder::new(kinds[i], rows))
+        .collect();
+    let mut step: Vec<u32> = Vec::with_capacity(rows);
+    let mut time: Vec<f64> = Vec::with_capacity(rows);
+    let mut values: Vec<Vec<f32>> = (0..N_STEP).map(|_| Vec::with_capacity(rows)).collect();
+
+    for (ci, ((id, params, records), &count)) in cells.iter().zip(&counts).enumerate() {
+        check_width(ci, axes.names.len(), params.len())?;
+        let key = match ids.get(id) {
+            Some(&k) => k,
+            None => {
+                let k = i32::try_from(id_values.len()).map_err(|_| OutputError::Overflow {
+                    what: "cells in one time-series batch",
+                    value: id_values.len() as u64,
+                })?;
+                ids.insert(*id, k);
+                id_values.push(id.to_string());
+                k
+            }
+        };
+        id_keys.extend(std::iter::repeat_n(key, count));
+        for (b, &i) in axis_builders.iter_mut().zip(&stored) {
+            b.push_n(&params[i], count, &axes.names[i], ci)?;
+        }
+        if records.len() > u32::MAX as usize + 1 {
+            return Err(OutputError::Overflow {
+                what: "steps of one trip",
+                value: records.len() as u64,
+            });
+        }
+        for (k, r) in kept(records, every_s) {
+            // k ≤ u32::MAX, checked above.
+            step.push(k as u32);
+            time.push(r.time_s);
+            let v = step_values(r);
+            for (col, x) in values.iter_mut().zip(v) {
+                col.push(x);
+            }
+        }
+    }
+
+    let mut cols: Vec<ArrayRef> = Vec::with_capacity(N_STEP + stored.len() + 3);
+    let dict = StringArray::from_iter_values(id_values);
+    cols.push(Arc::new(DictionaryArray::<Int32Type>::try_new(
+        Int32Array::from(id_keys),
+        Arc::new(dict),
+    )?));
+    for b in axis_builders {
+        cols.push(b.finish()?);
+    }
+    cols.push(Arc::new(UInt32Array::from(step)));
+    cols.push(Arc::new(Float64Array::from(time)));
+    cols.extend(
+        values
+            .into_iter()
+            .map(|v| Arc::new(Float32Array::from(v)) as ArrayRef),
+    );
+    Ok(RecordBatch::try_new(timeseries_schema(axes, kinds), cols)?)
+}
+
+/// The design matrix: `cell_id` Utf8, `cell_index` UInt64, then one column
+/// per resolved parameter by its dotted path (`vehicle.battery.capacity_kwh`),
+/// typed by [`super::infer_kinds`] over these rows.
+pub fn cells_batch(
+    param_names: &[Arc<str>],
+    rows: &[(CellId, u64, Vec<ParamValue>)],
+) -> Result<RecordBatch> {
+    cells_batch_with_kinds(param_names, None, rows)
+}
+
+/// [`cells_batch`] with the parameter kinds fixed for the whole sweep
+/// (`None` infers them from `rows`), so every chunk's file has one schema.
+pub fn cells_batch_with_kinds(
+    param_names: &[Arc<str>],
+    kinds: Option<&[ColumnKind]>,
+    rows: &[(CellId, u64, Vec<ParamValue>)],
+) -> Result<RecordBatch> {
+    let kinds = match kinds {
+        Some(k) => {
+            check_width(0, param_names.len(), k.len())?;
+            k.to_vec()
+        }
+        None => super::infer_kinds(param_names, rows.iter().map(|r| r.2.as_slice()))?,
+    };
+    let mut f = vec![
+        Field::new("cell_id", DataType::Utf8, false),
+        Field::new("cell_index", DataType::UInt64, false),
+    ];
+    let mut cols: Vec<ArrayRef> = vec![
+        Arc::new(StringArray::from_iter_values(
+            rows.iter().map(|r| r.0.to_string()),
+        )),
+        Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.1))),
+    ];
+    for (i, (name, kind)) in param_names.iter().zip(&kinds).enumerate() {
+        f.push(Field::new(&**name, kind.data_type(), false));
+        let mut b = ColumnBuilder::new(*kind, rows.len());
+        for (row, r) in rows.iter().enumerate() {
+            check_width(row, param_names.len(), r.2.len())?;
+            b.push_n(&r.2[i], 1, name, row)?;
+        }
+        cols.push(b.finish()?);
+    }
+    Ok(RecordBatch::try_new(Arc::new(Schema::new(f)), cols)?)
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_fields_match_trip_summary() {
+        // Guards the hand-kept field list against drift: serde sees every field.
+        let s = crate::output::tests::trip().0;
+        let json = serde_json::to_value(&s).unwrap();
+        let obj = json.as_object().unwrap();
+        assert_eq!(obj.len(), SUMMARY_FIELDS.len());
+        for (name, kind) in SUMMARY_FIELDS {
+            let v = &obj[*name];
+            match kind {
+                SummaryField::F64(get) => assert_eq!(v.as_f64(), Some(get(&s)), "{name}"),
+                SummaryField::U64(get) => assert_eq!(v.as_u64(), Some(get(&s)), "{name}"),
+                SummaryField::Str(get) => assert_eq!(v.as_str(), Some(get(&s)), "{name}"),
+            }
+        }
+    }
+
+    #[test]
+    fn step_fields_cover_step_record() {
+        // 26 converted fields + time_s, each an f64: a new field changes the size.
+        assert_eq!(std::mem::size_of::<StepRecord>(), (N_STEP + 1) * 8);
+        let r = StepRecord {
+            speed_mps: 10.0,
+            wheel_power_w: 1500.0,
+            soc: 0.5,
+            ..Default::default()
+        };
+        let v = step_values(&r);
+        let at = |n: &str| v[STEP_COLUMNS.iter().position(|c| *c == n).unwrap()];
+        assert_eq!(at("speed_kmh"), 36.0);
+        assert_eq!(at("wheel_power_kw"), 1.5);
+        assert_eq!(at("soc"), 0.5);
+    }
+
+    #[test]
+    fn keep_step_tolerates_rounding() {
+        assert!(keep_step(100.0 * 0.1, 10.0)); // 10.000000000000002
+        assert!(keep_step(0.0, 10.0));
+        assert!(!keep_step(9.9, 10.0));
+        assert!(keep_step(30.000000000999, 10.0));
+        assert!(!keep_step(30.000000002, 10.0));
+        assert!(check_every(Some(0.0)).is_err());
+        assert!(check_every(Some(f64::NAN)).is_err());
+        assert!(check_every(Some(-1.0)).is_err());
+        assert!(check_every(None).is_ok());
+    }
+}

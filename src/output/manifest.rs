@@ -1,0 +1,245 @@
+//! `manifest.json`: what a sweep directory holds and how far each shard got.
+
+use super::write::write_atomic_with;
+use super::{io_err, OutputError, Result};
+use crate::rng::StableHasher;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::Write;
+use std::path::Path;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+/// Version of the output layout and schemas; bumped when a reader of the
+/// old layout would misread the new one.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// File name of the manifest in a sweep root.
+pub const MANIFEST_FILE: &str = "manifest.json";
+
+/// The manifest of a sweep directory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// evsweep version that wrote it.
+    pub evsweep_version: String,
+    /// Layout version, [`SCHEMA_VERSION`] when written by this build.
+    pub schema_version: u32,
+    /// Sweep name.
+    pub name: String,
+    /// The spec as given (TOML text).
+    pub spec_text: String,
+    /// [`spec_hash`] of `spec_text`: `--resume` refuses a different spec.
+    pub spec_hash: String,
+    /// The resolved spec, as the caller serialises it.
+    pub resolved: serde_json::Value,
+    /// Cells in the whole grid (all shards).
+    pub cell_count: u64,
+    /// Progress by shard, keyed `"k/n"`.
+    pub shards: BTreeMap<String, ShardStatus>,
+}
+
+/// Where a shard stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShardState {
+    /// Started and not finished (or interrupted: then `--resume`).
+    Running,
+    /// Every chunk done.
+    Complete,
+    /// Stopped on an error (not a failed cell: those are recorded per cell).
+    Failed,
+}
+
+/// Progress of one shard.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShardStatus {
+    /// Running, complete or failed.
+    pub status: ShardState,
+    /// Chunks whose files are all written under their final names.
+    pub chunks_done: BTreeSet<u64>,
+    /// Cells in the done chunks (failed ones included).
+    pub cells_done: u64,
+    /// Of those, cells that failed.
+    pub cells_failed: u64,
+    /// Start, RFC 3339 UTC.
+    pub started_at: String,
+    /// End, RFC 3339 UTC; `None` while running.
+    pub finished_at: Option<String>,
+    /// Where the time went.
+    pub timings: Timings,
+}
+
+impl ShardStatus {
+    /// A shard starting now, nothing done.
+    pub fn started(now: SystemTime) -> Self {
+        Self {
+            status: ShardState::Running,
+            chunks_done: BTreeSet::new(),
+            cells_done: 0,
+            cells_failed: 0,
+            started_at: rfc3339_utc(now),
+            finished_at: None,
+            timings: Timings::default(),
+        }
+    }
+}
+
+/// Wall-clock seconds spent per phase of a shard (summed over threads for
+/// the parallel phases, so they can exceed `total_s`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Timings {
+    /// Grid expansion, s.
+    pub expand_s: f64,
+    /// Simulation, s.
+    pub simulate_s: f64,
+    /// Building Arrow batches and Parquet encoding, s.
+    pub encode_s: f64,
+    /// File writes, fsyncs and renames, s.
+    pub io_s: f64,
+    /// The whole shard, s.
+    pub total_s: f64,
+}
+
+impl Manifest {
+    /// A manifest for a new sweep, no shard started.
+    pub fn new(name: &str, spec_text: &str, resolved: serde_json::Value, cell_count: u64) -> Self {
+        Self {
+            evsweep_version: env!("CARGO_PKG_VERSION").to_string(),
+            schema_version: SCHEMA_VERSION,
+            name: name.to_string(),
+            spec_text: spec_text.to_string(),
+            spec_hash: spec_hash(spec_text),
+            resolved,
+            cell_count,
+            shards: BTreeMap::new(),
+        }
+    }
+
+    /// The key of shard `k` of `n` in [`Manifest::shards`]: `"k/n"`.
+    pub fn shard_key(k: u32, n: u32) -> String {
+        format!("{k}/{n}")
+    }
+
+    /// Reads `<root>/manifest.json`; `None` if there is none. Fails on a
+    /// manifest of a newer [`SCHEMA_VERSION`] than this build knows.
+    pub fn read(root: &Path) -> Result<Option<Manifest>> {
+        let path = root.join(MANIFEST_FILE);
+        let text = match std::fs::read(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(source) => return Err(OutputError::Io { path, source }),
+        };
+        let json_err = |source| OutputError::Json {
+            path: path.clone(),
+            source,
+        };
+        let value: serde_json::Value = serde_json::from_slice(&text).map_err(json_err)?;
+        // Check the version before the shape, so a newer manifest gets the
+        // clear error rather than a missing-field one.
+        if let Some(v) = value.get("schema_version").and_then(|v| v.as_u64()) {
+            if v > u64::from(SCHEMA_VERSION) {
+                return Err(OutputError::SchemaVersion {
+                    path,
+                    found: u32::try_from(v).unwrap_or(u32::MAX),
+                    supported: SCHEMA_VERSION,
+                });
+            }
+        }
+        serde_json::from_value(value).map(Some).map_err(json_err)
+    }
+
+    /// Writes `<root>/manifest.json` atomically (temporary file, fsync,
+    /// rename), creating `root`. Whole-file replacement: with shards running
+    /// in parallel into one root, each must write only after re-reading
+    /// (or keep its own root) — the last writer wins.
+    pub fn write_atomic(&self, root: &Path) -> Result<()> {
+        let path = root.join(MANIFEST_FILE);
+        let mut text = serde_json::to_vec_pretty(self).map_err(|source| OutputError::Json {
+            path: path.clone(),
+            source,
+        })?;
+        text.push(b'\n');
+        write_atomic_with(root, MANIFEST_FILE, |mut file, target| {
+            file.write_all(&text).map_err(io_err(target))?;
+            Ok(file)
+        })?;
+        Ok(())
+    }
+}
+
+/// Identifies a spec text: 16 hex digits of the stable FNV-1a/SplitMix64
+/// hash of its bytes (not cryptographic; it tells specs apart, it does not
+/// resist forgery).
+pub fn spec_hash(spec_text: &str) -> String {
+    let mut h = StableHasher::new();
+    h.write_str(spec_text);
+    format!("{:016x}", h.finish())
+}
+
+/// Formats `t` as RFC 3339 in UTC to the second, e.g. `2021-03-28T01:00:00Z`.
+pub fn rfc3339_utc(t: SystemTime) -> String {
+    let secs: i64 = match t.duration_since(UNIX_EPOCH) {
+        Ok(d) => i64::try_from(d.as_secs()).unwrap_or(i64::MAX),
+        // Before 1970: negative seconds, rounded down to a whole second.
+        Err(e) => {
+            let d = e.duration();
+            let s = i64::try_from(d.as_secs()).unwrap_or(i64::MAX);
+            -s - i64::from(d.subsec_nanos() > 0)
+        }
+    };
+    let days = secs.div_euclid(86_400);
+    let sod = secs.rem_euclid(86_400);
+    let (y, m, d) = civil_from_days(days);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        sod / 3600,
+        sod / 60 % 60,
+        sod % 60
+    )
+}
+
+/// Proleptic Gregorian date of a day count since 1970-01-01 (H. Hinnant,
+/// "chrono-Compatible Low-Level Date Algorithms", `civil_from_days`).
+fn civil_from_days(z: i64) -> (i64, u32, u32) {
+    let z = z + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097); // [0, 146096]
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365; // [0, 399]
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100); // [0, 365]
+    let mp = (5 * doy + 2) / 153; // [0, 11]
+    let d = doy - (153 * mp + 2) / 5 + 1; // [1, 31]
+    let m = if mp < 10 { mp + 3 } else { mp - 9 }; // [1, 12]
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    // d ∈ [1, 31] and m ∈ [1, 12] by construction: the casts are exact.
+    (y, m as u32, d as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    #[test]
+    fn rfc3339_known_instants() {
+        let at = |s: u64| rfc3339_utc(UNIX_EPOCH + Duration::from_secs(s));
+        assert_eq!(at(0), "1970-01-01T00:00:00Z");
+        assert_eq!(at(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(at(1_616_893_200), "2021-03-28T01:00:00Z");
+        assert_eq!(at(4_107_542_399), "2100-02-28T23:59:59Z");
+        assert_eq!(at(1_709_251_199), "2024-02-29T23:59:59Z");
+        assert_eq!(
+            rfc3339_utc(UNIX_EPOCH - Duration::from_secs(1)),
+            "1969-12-31T23:59:59Z"
+        );
+        assert_eq!(
+            rfc3339_utc(UNIX_EPOCH - Duration::from_millis(500)),
+            "1969-12-31T23:59:59Z"
+        );
+    }
+
+    #[test]
+    fn spec_hash_is_stable_and_discriminating() {
+        assert_eq!(spec_hash("a"), spec_hash("a"));
+        assert_ne!(spec_hash("a"), spec_hash("b"));
+        assert_eq!(spec_hash("").len(), 16);
+    }
+}

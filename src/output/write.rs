@@ -1,0 +1,334 @@
+//! File IO: atomic Parquet files, Hive-partitioned tables, cleanup after a
+//! crash, and reading a table back.
+
+use super::batch::{summary_batch_with, timeseries_batch_with, SummaryRow};
+use super::columns::AxisColumns;
+use super::partition::{decode_partition_value, divide_by_partition, partition_path};
+use super::props::{writer_properties_for, Compression};
+use super::{io_err, OutputError, Result};
+use crate::sim::record::StepRecord;
+use crate::sweep::cell::{CellId, ParamValue};
+use arrow_array::{ArrayRef, RecordBatch, StringArray};
+use arrow_schema::{DataType, Field, Schema};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::arrow::ArrowWriter;
+use parquet::file::properties::WriterProperties;
+use std::fs::{self, File};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Directory of the design matrix under a sweep root.
+pub const CELLS_TABLE: &str = "cells";
+/// Directory of the summary table under a sweep root.
+pub const SUMMARY_TABLE: &str = "summary";
+/// Directory of the time-series table under a sweep root.
+pub const TIMESERIES_TABLE: &str = "timeseries";
+
+/// The file name of chunk `chunk` of shard `shard` of `shards`:
+/// `part-<shard>of<shards>-<chunk:06>.parquet`. Deterministic, so a chunk
+/// rewritten on resume replaces its earlier file instead of adding one, and
+/// distinct across shards, so n shards can write into one tree.
+pub fn part_file_name(shard: u32, shards: u32, chunk: u64) -> String {
+    format!("part-{shard}of{shards}-{chunk:06}.parquet")
+}
+
+/// A file written: its path relative to the sweep root, rows and bytes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FileInfo {
+    /// Path relative to the sweep root, e.g. `summary/vehicle=small_car/part-1of1-000000.parquet`.
+    pub path: PathBuf,
+    /// Rows in the file.
+    pub rows: u64,
+    /// Size of the file, bytes.
+    pub bytes: u64,
+}
+
+/// The temporary name `.<file_name>.tmp-<pid>` of a file being written.
+fn temporary_name(file_name: &str) -> String {
+    format!(".{file_name}.tmp-{}", std::process::id())
+}
+
+/// Whether `name` is a temporary file left by [`write_parquet_atomic`] or
+/// [`super::Manifest::write_atomic`].
+fn is_temporary(name: &str) -> bool {
+    name.starts_with('.') && name.contains(".tmp-")
+}
+
+/// Writes `write` to `<dir>/<file_name>` atomically: into
+/// `<dir>/.<file_name>.tmp-<pid>`, fsync'd, renamed over the final name,
+/// then the directory fsync'd so the rename survives a power cut. The
+/// temporary file is removed if anything fails. Returns the bytes written.
+pub(crate) fn write_atomic_with(
+    dir: &Path,
+    file_name: &str,
+    write: impl FnOnce(File, &Path) -> Result<File>,
+) -> Result<u64> {
+    fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let tmp = dir.join(temporary_name(file_name));
+    let target = dir.join(file_name);
+    let result = (|| {
+        let file = File::create(&tmp).map_err(io_err(&tmp))?;
+        let file = write(file, &target)?;
+        file.sync_all().map_err(io_err(&tmp))?;
+        let bytes = file.metadata().map_err(io_err(&tmp))?.len();
+        drop(file);
+        fs::rename(&tmp, &target).map_err(io_err(&target))?;
+        Ok(bytes)
+    })();
+    if result.is_err() {
+        // Best effort: the error that matters is the one returned; a
+        // leftover is also caught by `remove_temporaries` on resume.
+        let _ = fs::remove_file(&tmp);
+        return result;
+    }
+    sync_dir(dir)?;
+    result
+}
+
+#[cfg(unix)]
+fn sync_dir(dir: &Path) -> Result<()> {
+    File::open(dir)
+        .and_then(|d| d.sync_all())
+        .map_err(io_err(dir))
+}
+
+#[cfg(not(unix))]
+fn sync_dir(_dir: &Path) -> Result<()> {
+    // Directories cannot be opened for fsync here; the rename is still atomic.
+    Ok(())
+}
+
+/// Writes `batch` to `<dir>/<file_name>` atomically: written as
+/// `<dir>/.<file_name>.tmp-<pid>`, fsync'd, then renamed (replacing an
+/// earlier file of that name); parent directories are created. A file under
+/// its final name is therefore always complete. Returns the bytes written.
+pub fn write_parquet_atomic(
+    dir: &Path,
+    file_name: &str,
+    batch: &RecordBatch,
+    props: WriterProperties,
+) -> Result<u64> {
+    write_atomic_with(dir, file_name, |file, target| {
+        let pq = |source| OutputError::ParquetFile {
+            path: target.to_path_buf(),
+            source,
+        };
+        let mut w = ArrowWriter::try_new(file, batch.schema(), Some(props)).map_err(pq)?;
+        w.write(batch).map_err(pq)?;
+        w.into_inner().map_err(pq)
+    })
+}
+
+/// Writes one batch of a table partition and describes the file.
+fn write_part(
+    root: &Path,
+    rel_dir: PathBuf,
+    file_name: &str,
+    batch: &RecordBatch,
+    c: Compression,
+) -> Result<FileInfo> {
+    let props = writer_properties_for(&batch.schema(), c);
+    let bytes = write_parquet_atomic(&root.join(&rel_dir), file_name, batch, props)?;
+    Ok(FileInfo {
+        path: rel_dir.join(file_name),
+        rows: batch.num_rows() as u64,
+        bytes,
+    })
+}
+
+/// Writes the summary of `rows`, one file per partition:
+/// `<root>/summary/<k=v>/…/<file_name>`. Partition columns are not stored
+/// in the files (Hive style: they live in the directory names). Column
+/// kinds are `axes.kinds` or inferred once over all `rows`, so every
+/// partition's file has the same schema. No rows, no files. Returns the
+/// files written.
+pub fn write_partitioned_summary(
+    root: &Path,
+    axes: &AxisColumns,
+    rows: &[SummaryRow],
+    file_name: &str,
+    c: Compression,
+) -> Result<Vec<FileInfo>> {
+    let kinds = axes.kinds_for(rows.iter().map(|r| r.axes))?;
+    let keys = partition_keys(axes, rows.iter().map(|r| r.axes))?;
+    let mut files = Vec::new();
+    for (values, idx) in divide_by_partition(&keys) {
+        let part: Vec<SummaryRow> = idx.iter().map(|&i| rows[i]).collect();
+        let batch = summary_batch_with(axes, &kinds, &part)?;
+        let rel = Path::new(SUMMARY_TABLE).join(partition_path(&axes.partition_keys(&values)));
+        files.push(write_part(root, rel, file_name, &batch, c)?);
+    }
+    Ok(files)
+}
+
+/// Writes the time series of `cells`, one file per partition:
+/// `<root>/timeseries/<k=v>/…/<file_name>`, decimated by `every_s` (see
+/// [`super::timeseries_batch`]). Partitions left without rows get no file.
+/// Returns the files written.
+pub fn write_partitioned_timeseries(
+    root: &Path,
+    axes: &AxisColumns,
+    cells: &[(CellId, &[ParamValue], &[StepRecord])],
+    every_s: Option<f64>,
+    file_name: &str,
+    c: Compression,
+) -> Result<Vec<FileInfo>> {
+    let kinds = axes.kinds_for(cells.iter().map(|c| c.1))?;
+    let keys = partition_keys(axes, cells.iter().map(|c| c.1))?;
+    let mut files = Vec::new();
+    for (values, idx) in divide_by_partition(&keys) {
+        let part: Vec<(CellId, &[ParamValue], &[StepRecord])> =
+            idx.iter().map(|&i| cells[i]).collect();
+        let batch = timeseries_batch_with(axes, &kinds, &part, every_s)?;
+        if batch.num_rows() == 0 {
+            continue;
+        }
+        let rel = Path::new(TIMESERIES_TABLE).join(partition_path(&axes.partition_keys(&values)));
+        files.push(write_part(root, rel, file_name, &batch, c)?);
+    }
+    Ok(files)
+}
+
+/// Writes a design-matrix batch (from [`super::cells_batch`]) to
+/// `<root>/cells/<file_name>`.
+pub fn write_cells(
+    root: &Path,
+    batch: &RecordBatch,
+    file_name: &str,
+    c: Compression,
+) -> Result<FileInfo> {
+    write_part(root, PathBuf::from(super::CELLS_TABLE), file_name, batch, c)
+}
+
+fn partition_keys<'a>(
+    axes: &AxisColumns,
+    rows: impl Iterator<Item = &'a [ParamValue]>,
+) -> Result<Vec<Vec<ParamValue>>> {
+    rows.enumerate()
+        .map(|(row, v)| {
+            super::columns::check_width(row, axes.names.len(), v.len())?;
+            Ok(axes.partition_values(v))
+        })
+        .collect()
+}
+
+/// Removes leftover temporary files (`.*.tmp-*`) under a sweep root, as a
+/// crash leaves them; run before resuming. Returns how many were removed.
+/// A missing root has none.
+pub fn remove_temporaries(root: &Path) -> Result<usize> {
+    let mut removed = 0;
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        let entries = match fs::read_dir(&dir) {
+            Ok(e) => e,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+            Err(e) => {
+                return Err(OutputError::Io {
+                    path: dir,
+                    source: e,
+                })
+            }
+        };
+        for entry in entries {
+            let entry = entry.map_err(io_err(&dir))?;
+            let path = entry.path();
+            // `file_type` does not follow symlinks: a link is never descended.
+            let ty = entry.file_type().map_err(io_err(&path))?;
+            if ty.is_dir() {
+                stack.push(path);
+            } else if entry.file_name().to_str().is_some_and(is_temporary) {
+                fs::remove_file(&path).map_err(io_err(&path))?;
+                removed += 1;
+            }
+        }
+    }
+    Ok(removed)
+}
+
+/// Decoded `(key, value)` pairs of a file's Hive partition directories.
+type HivePartition = Vec<(String, String)>;
+
+/// Every `.parquet` file under `dir` (temporaries skipped), with the
+/// decoded Hive partition `(key, value)` pairs of its directories, sorted by path.
+fn table_files(dir: &Path) -> Result<Vec<(PathBuf, HivePartition)>> {
+    let mut files = Vec::new();
+    let mut stack = vec![(dir.to_path_buf(), Vec::new())];
+    while let Some((d, parts)) = stack.pop() {
+        for entry in fs::read_dir(&d).map_err(io_err(&d))? {
+            let entry = entry.map_err(io_err(&d))?;
+            let path = entry.path();
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if name.starts_with('.') {
+                continue;
+            }
+            if entry.file_type().map_err(io_err(&path))?.is_dir() {
+                let mut p: Vec<(String, String)> = parts.clone();
+                if let Some((k, v)) = name.split_once('=') {
+                    p.push((decode_partition_value(k), decode_partition_value(v)));
+                }
+                stack.push((path, p));
+            } else if name.ends_with(".parquet") {
+                files.push((path, parts.clone()));
+            }
+        }
+    }
+    files.sort_by(|a, b| a.0.cmp(&b.0));
+    Ok(files)
+}
+
+/// Reads every Parquet file under `<root>/<table>` (recursively, in path
+/// order), adding the Hive partition columns from the directory names as
+/// `Utf8` columns after the stored ones, and returns the batches (one or
+/// more per file; their schemas agree when the partition keys do). A
+/// missing table reads as no batches. For tests and small tables: it holds
+/// everything in memory.
+pub fn read_table(root: &Path, table: &str) -> Result<Vec<RecordBatch>> {
+    let dir = root.join(table);
+    if !dir.exists() {
+        return Ok(Vec::new());
+    }
+    let mut out = Vec::new();
+    for (path, parts) in table_files(&dir)? {
+        let pq = |source| OutputError::ParquetFile {
+            path: path.clone(),
+            source,
+        };
+        let file = File::open(&path).map_err(io_err(&path))?;
+        let reader = ParquetRecordBatchReaderBuilder::try_new(file)
+            .map_err(pq)?
+            .build()
+            .map_err(pq)?;
+        for batch in reader {
+            let batch = batch?;
+            out.push(with_partition_columns(&path, batch, &parts)?);
+        }
+    }
+    Ok(out)
+}
+
+fn with_partition_columns(
+    path: &Path,
+    batch: RecordBatch,
+    parts: &[(String, String)],
+) -> Result<RecordBatch> {
+    if parts.is_empty() {
+        return Ok(batch);
+    }
+    let n = batch.num_rows();
+    let schema = batch.schema();
+    let mut fields: Vec<Field> = schema.fields().iter().map(|f| f.as_ref().clone()).collect();
+    let mut cols: Vec<ArrayRef> = batch.columns().to_vec();
+    for (k, v) in parts {
+        if schema.column_with_name(k).is_some() {
+            return Err(OutputError::Table {
+                path: path.to_path_buf(),
+                message: format!("partition column `{k}` is also stored in the file"),
+            });
+        }
+        fields.push(Field::new(k, DataType::Utf8, false));
+        cols.push(Arc::new(StringArray::from_iter_values(
+            std::iter::repeat_n(v.as_str(), n),
+        )));
+    }
+    Ok(RecordBatch::try_new(Arc::new(Schema::new(fields)), cols)?)
+}
