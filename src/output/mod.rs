@@ -46,9 +46,10 @@ pub use manifest::{
 pub use partition::{decode_partition_value, divide_by_partition, partition_path};
 pub use props::{writer_properties, writer_properties_for, Compression, ROW_GROUP_ROWS};
 pub use write::{
-    part_file_name, read_table, remove_temporaries, write_cells, write_parquet_atomic,
-    write_partitioned_summary, write_partitioned_timeseries, FileInfo, CELLS_TABLE, SUMMARY_TABLE,
-    TIMESERIES_TABLE,
+    encode_cells, encode_parquet, encode_partitioned_summary, encode_partitioned_timeseries,
+    part_file_name, read_table, remove_temporaries, write_cells, write_encoded,
+    write_parquet_atomic, write_partitioned_summary, write_partitioned_timeseries, EncodedFile,
+    FileInfo, CELLS_TABLE, SUMMARY_TABLE, TIMESERIES_TABLE,
 };
 
 use arrow_schema::ArrowError;

@@ -409,6 +409,18 @@ fn partitioned_write_creates_expected_directories() {
     let expected: BTreeSet<String> = listed.iter().map(|l| l.0.clone()).collect();
     assert_eq!(on_disk, expected, "no temporaries, nothing else");
 
+    // The split path (encode on a worker, write on the writer thread)
+    // produces the same files, byte for byte.
+    let enc = encode_partitioned_timeseries(&axes, &cells, Some(10.0), &name, Compression::Snappy)
+        .unwrap();
+    assert_eq!(enc.len(), 3);
+    for (e, f) in enc.iter().zip(&files) {
+        assert_eq!(
+            (&e.path, e.rows, e.data.len() as u64),
+            (&f.path, f.rows, f.bytes)
+        );
+        assert_eq!(std::fs::read(root.join(&f.path)).unwrap(), e.data);
+    }
     let back = read_table(root, TIMESERIES_TABLE).unwrap();
     assert_eq!(total_rows(&back) as u64, 4 * n_kept);
     let mut seen = BTreeSet::new();
@@ -636,10 +648,13 @@ fn fixed_kinds_keep_chunk_schemas_equal() {
 }
 
 /// Throughput of the time-series writer: `cargo test --release --lib
-/// output::tests::bench_timeseries -- --ignored --nocapture`.
+/// output::tests::bench_timeseries -- --ignored --nocapture`. About 1M rows:
+/// one real trip, perturbed per cell so that cells differ as in a sweep.
 #[test]
 #[ignore]
 fn bench_timeseries() {
+    use parquet::basic::Encoding;
+    use parquet::schema::types::ColumnPath;
     let (_, rec) = trip();
     let axes = AxisColumns::new(
         names(&[
@@ -651,8 +666,9 @@ fn bench_timeseries() {
         vec![0, 1],
     );
     let drivers = ["passive", "standard", "aggressive"];
-    let params: Vec<Vec<ParamValue>> = (0..)
-        .map(|i: usize| {
+    let n_cells = 1_000_000usize.div_ceil(rec.len());
+    let params: Vec<Vec<ParamValue>> = (0..n_cells)
+        .map(|i| {
             vec![
                 s("small_car"),
                 s("winter"),
@@ -660,42 +676,160 @@ fn bench_timeseries() {
                 ParamValue::Float(40.0 + (i % 7) as f64),
             ]
         })
-        .take(1_000_000usize.div_ceil(rec.len()))
+        .collect();
+    let records: Vec<Vec<StepRecord>> = (0..n_cells)
+        .map(|i| {
+            let f = 1.0 + 1e-3 * i as f64;
+            rec.iter()
+                .map(|r| StepRecord {
+                    speed_mps: r.speed_mps * f,
+                    target_speed_mps: r.target_speed_mps * f,
+                    position_m: r.position_m * f,
+                    ambient_c: r.ambient_c + 0.1 * i as f64,
+                    battery_c: r.battery_c * f,
+                    tire_c: r.tire_c * f,
+                    f_air_n: r.f_air_n * f * f,
+                    f_roll_n: r.f_roll_n * f,
+                    f_inertia_n: r.f_inertia_n * f,
+                    wheel_power_w: r.wheel_power_w * f,
+                    motor_speed_radps: r.motor_speed_radps * f,
+                    motor_torque_nm: r.motor_torque_nm * f,
+                    motor_electrical_w: r.motor_electrical_w * f,
+                    drive_dc_w: r.drive_dc_w * f,
+                    battery_w: r.battery_w * f,
+                    soc: r.soc / f,
+                    ..*r
+                })
+                .collect()
+        })
         .collect();
     let cells: Vec<(CellId, &[ParamValue], &[StepRecord])> = params
         .iter()
+        .zip(&records)
         .enumerate()
-        .map(|(i, p)| (CellId(i as u64 * 7919), p.as_slice(), rec.as_slice()))
+        .map(|(i, (p, r))| (CellId(i as u64 * 7919), p.as_slice(), r.as_slice()))
         .collect();
     let rows = cells.len() * rec.len();
     let dir = tempfile::tempdir().unwrap();
-    for c in [Compression::Zstd, Compression::Snappy, Compression::None] {
-        let t0 = std::time::Instant::now();
-        let b = timeseries_batch(&axes, &cells, None).unwrap();
-        let t_build = t0.elapsed().as_secs_f64();
-        let props = writer_properties_for(&b.schema(), c);
-        let t1 = std::time::Instant::now();
-        let bytes = write_parquet_atomic(dir.path(), "bench.parquet", &b, props).unwrap();
-        let t_write = t1.elapsed().as_secs_f64();
-        let t_all = t_build + t_write;
-        // Same data with the dictionary on for every column, for comparison.
-        let t2 = std::time::Instant::now();
-        let bytes_dict =
-            write_parquet_atomic(dir.path(), "bench2.parquet", &b, writer_properties(c)).unwrap();
-        let t_dict = t2.elapsed().as_secs_f64();
+    // CPU time of this thread (Linux schedstat, ns): per-core throughput,
+    // independent of how many other jobs share the machine's cores. The
+    // writer's fsync wait is not CPU time; wall time is printed beside it.
+    let cpu_s = || {
+        std::fs::read_to_string("/proc/thread-self/schedstat")
+            .ok()
+            .and_then(|t| t.split_whitespace().next()?.parse::<u64>().ok())
+            .map_or(f64::NAN, |ns| ns as f64 * 1e-9)
+    };
+    let best_of = |f: &mut dyn FnMut() -> u64| {
+        let (mut cpu, mut wall, mut bytes) = (f64::INFINITY, f64::INFINITY, 0);
+        for _ in 0..3 {
+            let (c, w) = (cpu_s(), std::time::Instant::now());
+            bytes = f();
+            cpu = cpu.min(cpu_s() - c);
+            wall = wall.min(w.elapsed().as_secs_f64());
+        }
+        (cpu, wall, bytes)
+    };
+    let (t_build, w_build, _) =
+        best_of(&mut || timeseries_batch(&axes, &cells, None).unwrap().num_rows() as u64);
+    let b = timeseries_batch(&axes, &cells, None).unwrap();
+    println!(
+        "CPU time (wall). build: {rows} rows ({} cells × {} steps, {} columns) in {t_build:.3} s ({w_build:.3} s) → {:.2} M rows/s",
+        cells.len(),
+        rec.len(),
+        b.num_columns(),
+        rows as f64 / t_build / 1e6
+    );
+    let split = |c: Compression| {
+        let mut p = writer_properties_for(&b.schema(), c).into_builder();
+        for f in b.schema().fields() {
+            if f.data_type() == &DataType::Float32 {
+                p = p.set_column_encoding(
+                    ColumnPath::from(f.name().as_str()),
+                    Encoding::BYTE_STREAM_SPLIT,
+                );
+            }
+        }
+        p.build()
+    };
+    let variants: Vec<(
+        &str,
+        Compression,
+        parquet::file::properties::WriterProperties,
+    )> = vec![
+        (
+            "zstd, writer_properties_for",
+            Compression::Zstd,
+            writer_properties_for(&b.schema(), Compression::Zstd),
+        ),
+        (
+            "zstd, dictionary everywhere",
+            Compression::Zstd,
+            writer_properties(Compression::Zstd),
+        ),
+        (
+            "zstd, byte-stream-split f32",
+            Compression::Zstd,
+            split(Compression::Zstd),
+        ),
+        (
+            "snappy, writer_properties_for",
+            Compression::Snappy,
+            writer_properties_for(&b.schema(), Compression::Snappy),
+        ),
+        (
+            "snappy, byte-stream-split f32",
+            Compression::Snappy,
+            split(Compression::Snappy),
+        ),
+        (
+            "none, writer_properties_for",
+            Compression::None,
+            writer_properties_for(&b.schema(), Compression::None),
+        ),
+    ];
+    // Encoding alone, into memory (no file, no fsync), to split encode from IO.
+    let in_memory = |props: parquet::file::properties::WriterProperties| {
+        let mut w =
+            parquet::arrow::ArrowWriter::try_new(Vec::new(), b.schema(), Some(props)).unwrap();
+        w.write(&b).unwrap();
+        w.into_inner().unwrap().len() as u64
+    };
+    for (label, props) in [
+        ("mem zstd bss", split(Compression::Zstd)),
+        ("mem none bss", split(Compression::None)),
+        (
+            "mem none bss, chunk stats",
+            split(Compression::None)
+                .into_builder()
+                .set_statistics_enabled(parquet::file::properties::EnabledStatistics::Chunk)
+                .build(),
+        ),
+        (
+            "mem zstd bss, chunk stats",
+            split(Compression::Zstd)
+                .into_builder()
+                .set_statistics_enabled(parquet::file::properties::EnabledStatistics::Chunk)
+                .build(),
+        ),
+    ] {
+        let (t, _, bytes) = best_of(&mut || in_memory(props.clone()));
         println!(
-            "{c:?}: {rows} rows ({} cells × {} steps), {} columns: build {:.3} s, write {:.3} s → {:.2} M rows/s, {:.1} MB/s written, {} bytes ({:.1} B/row); dictionary on all columns: write {:.3} s, {} bytes",
-            cells.len(),
-            rec.len(),
-            b.num_columns(),
-            t_build,
-            t_write,
+            "{label:32}: encode {t:.3} s, {bytes} bytes → {:.2} M rows/s",
+            rows as f64 / t / 1e6
+        );
+    }
+    for (label, _, props) in variants {
+        let (t, w, bytes) = best_of(&mut || {
+            write_parquet_atomic(dir.path(), "bench.parquet", &b, props.clone()).unwrap()
+        });
+        let t_all = t + t_build;
+        println!(
+            "{label:32}: write {t:.3} s ({w:.3} s), {bytes} bytes ({:.1} B/row); write only {:.2} M rows/s; build+write {:.2} M rows/s, {:.1} MB/s out",
+            bytes as f64 / rows as f64,
+            rows as f64 / t / 1e6,
             rows as f64 / t_all / 1e6,
             bytes as f64 / t_all / 1e6,
-            bytes,
-            bytes as f64 / rows as f64,
-            t_dict,
-            bytes_dict,
         );
     }
 }

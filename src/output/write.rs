@@ -14,6 +14,7 @@ use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::ArrowWriter;
 use parquet::file::properties::WriterProperties;
 use std::fs::{self, File};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -119,21 +120,96 @@ pub fn write_parquet_atomic(
     })
 }
 
-/// Writes one batch of a table partition and describes the file.
-fn write_part(
-    root: &Path,
+/// A Parquet file encoded in memory, not yet written: what a worker thread
+/// hands the writer thread, so that encoding (the CPU-heavy part) runs in
+/// parallel and the single writer only does file IO.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EncodedFile {
+    /// Path relative to the sweep root, e.g. `summary/vehicle=small_car/part-1of1-000000.parquet`.
+    pub path: PathBuf,
+    /// Rows in the file.
+    pub rows: u64,
+    /// The complete Parquet file.
+    pub data: Vec<u8>,
+}
+
+/// Encodes `batch` as a complete Parquet file in memory (no IO).
+pub fn encode_parquet(batch: &RecordBatch, props: WriterProperties) -> Result<Vec<u8>> {
+    let mut w = ArrowWriter::try_new(Vec::new(), batch.schema(), Some(props))?;
+    w.write(batch)?;
+    Ok(w.into_inner()?)
+}
+
+/// Encodes one batch of a table partition.
+fn encode_part(
     rel_dir: PathBuf,
     file_name: &str,
     batch: &RecordBatch,
     c: Compression,
-) -> Result<FileInfo> {
+) -> Result<EncodedFile> {
+    let path = rel_dir.join(file_name);
     let props = writer_properties_for(&batch.schema(), c);
-    let bytes = write_parquet_atomic(&root.join(&rel_dir), file_name, batch, props)?;
-    Ok(FileInfo {
-        path: rel_dir.join(file_name),
+    let data = encode_parquet(batch, props).map_err(|e| match e {
+        OutputError::Parquet(source) => OutputError::ParquetFile {
+            path: path.clone(),
+            source,
+        },
+        e => e,
+    })?;
+    Ok(EncodedFile {
+        path,
         rows: batch.num_rows() as u64,
-        bytes,
+        data,
     })
+}
+
+/// Writes encoded files under `root`, each atomically (temporary name,
+/// fsync, rename; directories created). Returns what was written.
+pub fn write_encoded(root: &Path, files: &[EncodedFile]) -> Result<Vec<FileInfo>> {
+    files
+        .iter()
+        .map(|f| {
+            let target = root.join(&f.path);
+            let (dir, name) = match (target.parent(), target.file_name().and_then(|n| n.to_str())) {
+                (Some(d), Some(n)) => (d, n),
+                _ => {
+                    return Err(OutputError::Table {
+                        path: f.path.clone(),
+                        message: "not a file path".to_string(),
+                    })
+                }
+            };
+            let bytes = write_atomic_with(dir, name, |mut file, target| {
+                file.write_all(&f.data).map_err(io_err(target))?;
+                Ok(file)
+            })?;
+            Ok(FileInfo {
+                path: f.path.clone(),
+                rows: f.rows,
+                bytes,
+            })
+        })
+        .collect()
+}
+
+/// Encodes the summary of `rows`, one file per partition, in memory (no
+/// IO): the CPU part of [`write_partitioned_summary`], for worker threads.
+pub fn encode_partitioned_summary(
+    axes: &AxisColumns,
+    rows: &[SummaryRow],
+    file_name: &str,
+    c: Compression,
+) -> Result<Vec<EncodedFile>> {
+    let kinds = axes.kinds_for(rows.iter().map(|r| r.axes))?;
+    let keys = partition_keys(axes, rows.iter().map(|r| r.axes))?;
+    let mut files = Vec::new();
+    for (values, idx) in divide_by_partition(&keys) {
+        let part: Vec<SummaryRow> = idx.iter().map(|&i| rows[i]).collect();
+        let batch = summary_batch_with(axes, &kinds, &part)?;
+        let rel = Path::new(SUMMARY_TABLE).join(partition_path(&axes.partition_keys(&values)));
+        files.push(encode_part(rel, file_name, &batch, c)?);
+    }
+    Ok(files)
 }
 
 /// Writes the summary of `rows`, one file per partition:
@@ -149,14 +225,30 @@ pub fn write_partitioned_summary(
     file_name: &str,
     c: Compression,
 ) -> Result<Vec<FileInfo>> {
-    let kinds = axes.kinds_for(rows.iter().map(|r| r.axes))?;
-    let keys = partition_keys(axes, rows.iter().map(|r| r.axes))?;
+    write_encoded(root, &encode_partitioned_summary(axes, rows, file_name, c)?)
+}
+
+/// Encodes the time series of `cells`, one file per partition, in memory
+/// (no IO): the CPU part of [`write_partitioned_timeseries`], for worker threads.
+pub fn encode_partitioned_timeseries(
+    axes: &AxisColumns,
+    cells: &[(CellId, &[ParamValue], &[StepRecord])],
+    every_s: Option<f64>,
+    file_name: &str,
+    c: Compression,
+) -> Result<Vec<EncodedFile>> {
+    let kinds = axes.kinds_for(cells.iter().map(|c| c.1))?;
+    let keys = partition_keys(axes, cells.iter().map(|c| c.1))?;
     let mut files = Vec::new();
     for (values, idx) in divide_by_partition(&keys) {
-        let part: Vec<SummaryRow> = idx.iter().map(|&i| rows[i]).collect();
-        let batch = summary_batch_with(axes, &kinds, &part)?;
-        let rel = Path::new(SUMMARY_TABLE).join(partition_path(&axes.partition_keys(&values)));
-        files.push(write_part(root, rel, file_name, &batch, c)?);
+        let part: Vec<(CellId, &[ParamValue], &[StepRecord])> =
+            idx.iter().map(|&i| cells[i]).collect();
+        let batch = timeseries_batch_with(axes, &kinds, &part, every_s)?;
+        if batch.num_rows() == 0 {
+            continue;
+        }
+        let rel = Path::new(TIMESERIES_TABLE).join(partition_path(&axes.partition_keys(&values)));
+        files.push(encode_part(rel, file_name, &batch, c)?);
     }
     Ok(files)
 }
@@ -173,20 +265,16 @@ pub fn write_partitioned_timeseries(
     file_name: &str,
     c: Compression,
 ) -> Result<Vec<FileInfo>> {
-    let kinds = axes.kinds_for(cells.iter().map(|c| c.1))?;
-    let keys = partition_keys(axes, cells.iter().map(|c| c.1))?;
-    let mut files = Vec::new();
-    for (values, idx) in divide_by_partition(&keys) {
-        let part: Vec<(CellId, &[ParamValue], &[StepRecord])> =
-            idx.iter().map(|&i| cells[i]).collect();
-        let batch = timeseries_batch_with(axes, &kinds, &part, every_s)?;
-        if batch.num_rows() == 0 {
-            continue;
-        }
-        let rel = Path::new(TIMESERIES_TABLE).join(partition_path(&axes.partition_keys(&values)));
-        files.push(write_part(root, rel, file_name, &batch, c)?);
-    }
-    Ok(files)
+    write_encoded(
+        root,
+        &encode_partitioned_timeseries(axes, cells, every_s, file_name, c)?,
+    )
+}
+
+/// Encodes a design-matrix batch (from [`super::cells_batch`]) as
+/// `cells/<file_name>`, in memory.
+pub fn encode_cells(batch: &RecordBatch, file_name: &str, c: Compression) -> Result<EncodedFile> {
+    encode_part(PathBuf::from(super::CELLS_TABLE), file_name, batch, c)
 }
 
 /// Writes a design-matrix batch (from [`super::cells_batch`]) to
@@ -197,7 +285,13 @@ pub fn write_cells(
     file_name: &str,
     c: Compression,
 ) -> Result<FileInfo> {
-    write_part(root, PathBuf::from(super::CELLS_TABLE), file_name, batch, c)
+    let f = encode_cells(batch, file_name, c)?;
+    let mut written = write_encoded(root, std::slice::from_ref(&f))?;
+    // `write_encoded` returns one FileInfo per file given: exactly one.
+    written.pop().ok_or_else(|| OutputError::Table {
+        path: f.path,
+        message: "not written".to_string(),
+    })
 }
 
 fn partition_keys<'a>(
