@@ -1,0 +1,344 @@
+//! Parameter paths: which names a spec may set, what each one affects
+//! (the trip, the vehicle, the route), suggestions for typos, and the
+//! per-value type check against [`TripConfig`] and [`VehicleSpec`]. Pure.
+
+use super::cell::ParamValue;
+use crate::model::vehicle::VehicleSpec;
+use crate::sim::config::TripConfig;
+
+/// Every field of [`TripConfig`], by its serde name (a test keeps this in
+/// step with the struct).
+pub const TRIP_FIELDS: [&str; 28] = [
+    "vehicle",
+    "driver",
+    "cycle",
+    "season",
+    "month",
+    "day",
+    "departure_h",
+    "climate",
+    "sunrise_h",
+    "sunset_h",
+    "terrain",
+    "mean_abs_grade",
+    "profile_file",
+    "profile_beyond_end",
+    "seed",
+    "surface",
+    "base_altitude_m",
+    "head_wind_mps",
+    "air_density_uses_temperature",
+    "heating",
+    "start_soc",
+    "technology_year",
+    "variant",
+    "cabin_climate",
+    "battery_thermal_management",
+    "weather_tire_temperature",
+    "dt_s",
+    "conditions",
+];
+
+/// Trip fields that decide the [`crate::sim::Route`] (with `base_dir`):
+/// the cycle (directly or through the driver), the step, the terrain and
+/// its seed, the climate and departure, daylight, and bench conditions.
+pub const ROUTE_FIELDS: [&str; 16] = [
+    "driver",
+    "cycle",
+    "dt_s",
+    "terrain",
+    "mean_abs_grade",
+    "profile_file",
+    "profile_beyond_end",
+    "seed",
+    "climate",
+    "season",
+    "month",
+    "day",
+    "departure_h",
+    "sunrise_h",
+    "sunset_h",
+    "conditions",
+];
+
+/// Trip fields that decide the built vehicle, besides the `vehicle.*`
+/// overrides: the preset, the technology year (base mass) and the bench
+/// conditions (payload 0).
+pub const VEHICLE_FIELDS: [&str; 3] = ["vehicle", "technology_year", "conditions"];
+
+/// Prefix of the vehicle-override paths.
+pub const VEHICLE_PREFIX: &str = "vehicle.";
+
+/// The allowed names of the enumerated trip fields (a test checks that
+/// each one deserializes).
+pub fn choices(field: &str) -> Option<&'static [&'static str]> {
+    Some(match field {
+        "driver" => &["passive", "standard", "aggressive"],
+        "season" => &["summer", "transition", "winter"],
+        "terrain" => &["flat", "hilly", "profile"],
+        "profile_beyond_end" => &["repeat", "hold"],
+        "surface" => &["asphalt", "concrete", "cobblestone", "unpaved"],
+        "heating" => &["none", "preheat", "en_route", "auto", "optimal"],
+        "variant" => &["paper2021", "extended"],
+        "conditions" => &["real_world", "type_approval"],
+        _ => return None,
+    })
+}
+
+/// The dotted paths of the leaves of a vehicle TOML tree that lie inside a
+/// section (`motor.max_efficiency`, `battery.voltage.p1`); the top-level
+/// `name` and `description` are not parameters.
+pub fn vehicle_leaves(table: &toml::Table) -> Vec<String> {
+    fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<String>) {
+        for (k, v) in t {
+            let path = format!("{prefix}.{k}");
+            match v {
+                toml::Value::Table(sub) => walk(&path, sub, out),
+                _ => out.push(path),
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for (k, v) in table {
+        if let toml::Value::Table(sub) = v {
+            walk(k, sub, &mut out);
+        }
+    }
+    out
+}
+
+/// Levenshtein distance over characters.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut cur = vec![0; b.len() + 1];
+    for (i, ca) in a.chars().enumerate() {
+        cur[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let subst = prev[j] + usize::from(ca != cb);
+            cur[j + 1] = subst.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[b.len()]
+}
+
+/// Up to 3 names of `known` nearest to `name`, close enough to be a typo
+/// (distance at most a third of the name's length, at least 2, and at most
+/// one more than the nearest's).
+pub fn suggest<'a>(name: &str, known: impl IntoIterator<Item = &'a str>) -> Vec<String> {
+    let limit = (name.chars().count() / 3).max(2);
+    let mut scored: Vec<(usize, &str)> = known
+        .into_iter()
+        .map(|k| (edit_distance(name, k), k))
+        .filter(|&(d, _)| d <= limit)
+        .collect();
+    scored.sort();
+    scored.dedup();
+    // Only the nearest (and near-ties): a far second guess is noise.
+    if let Some(&(best, _)) = scored.first() {
+        scored.retain(|&(d, _)| d <= best + 1);
+    }
+    scored
+        .into_iter()
+        .take(3)
+        .map(|(_, k)| k.to_string())
+        .collect()
+}
+
+/// A value as written in TOML, for `path = value` messages.
+pub fn toml_text(v: &ParamValue) -> String {
+    match v {
+        ParamValue::Str(s) => format!("{:?}", &**s),
+        other => other.to_string(),
+    }
+}
+
+fn type_name(v: &ParamValue) -> &'static str {
+    match v {
+        ParamValue::Str(_) => "a string",
+        ParamValue::Int(_) => "an integer",
+        ParamValue::Float(_) => "a float",
+        ParamValue::Bool(_) => "a boolean",
+    }
+}
+
+/// Checks that a trip field accepts `value` (type and, for enumerated
+/// fields, the name); range checks come later, when a cell is resolved.
+/// `Err` is the message `path = value: what is expected`.
+pub fn check_trip_value(field: &str, value: &ParamValue) -> Result<(), String> {
+    let shown = format!("{field} = {}", toml_text(value));
+    if let Some(names) = choices(field) {
+        return match value {
+            ParamValue::Str(s) if names.contains(&&**s) => Ok(()),
+            ParamValue::Str(s) => {
+                let near = suggest(s, names.iter().copied());
+                let hint = match near.first() {
+                    Some(n) => format!("; did you mean {n}?"),
+                    None => String::new(),
+                };
+                Err(format!(
+                    "{shown}: unknown value (allowed: {}{hint})",
+                    names.join(", ")
+                ))
+            }
+            _ => Err(format!(
+                "{shown}: expected a string, one of {}",
+                names.join(", ")
+            )),
+        };
+    }
+    let mut t = toml::Table::new();
+    t.insert(field.to_string(), value.to_toml());
+    match t.try_into::<TripConfig>() {
+        Ok(_) => Ok(()),
+        Err(e) => Err(format!(
+            "{shown}: {} (got {})",
+            e.message().trim_end(),
+            type_name(value)
+        )),
+    }
+}
+
+/// Sets the leaf at dotted `path` (relative to the vehicle tree) to `value`.
+/// Fails when a section on the way is missing or not a table.
+pub fn set_leaf(table: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), String> {
+    let mut parts = path.split('.').peekable();
+    let mut cur = table;
+    while let Some(p) = parts.next() {
+        if parts.peek().is_none() {
+            cur.insert(p.to_string(), value);
+            return Ok(());
+        }
+        cur = match cur.get_mut(p) {
+            Some(toml::Value::Table(t)) => t,
+            _ => {
+                return Err(format!(
+                    "the vehicle has no section `{p}` on the way to `{path}`"
+                ))
+            }
+        };
+    }
+    Err(format!("empty vehicle path `{path}`"))
+}
+
+/// Checks that vehicle tree `table` accepts `value` at `path` (relative):
+/// the tree still deserializes as a [`VehicleSpec`].
+pub fn check_vehicle_value(
+    table: &toml::Table,
+    path: &str,
+    value: &ParamValue,
+) -> Result<(), String> {
+    let shown = format!("{VEHICLE_PREFIX}{path} = {}", toml_text(value));
+    let mut t = table.clone();
+    set_leaf(&mut t, path, value.to_toml()).map_err(|m| format!("{shown}: {m}"))?;
+    match t.try_into::<VehicleSpec>() {
+        Ok(_) => Ok(()),
+        Err(e) => Err(format!(
+            "{shown}: {} (got {})",
+            e.message().trim_end(),
+            type_name(value)
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::config::vehicle_toml;
+    use std::path::Path;
+
+    #[test]
+    fn trip_fields_match_trip_config() {
+        // Every listed name is a field: `deny_unknown_fields` would reject it otherwise.
+        for f in TRIP_FIELDS {
+            let mut t = toml::Table::new();
+            // No field takes an array of tables, so a known field fails
+            // with a type error, an unknown one with `unknown field`.
+            t.insert(
+                f.to_string(),
+                toml::Value::Array(vec![toml::Value::Table(toml::Table::new())]),
+            );
+            let e = t.try_into::<TripConfig>().unwrap_err().to_string();
+            assert!(!e.contains("unknown field"), "{f}: {e}");
+        }
+        // And every field that serializes is listed.
+        let t: toml::Table = toml::Table::try_from(TripConfig::default()).unwrap();
+        for k in t.keys() {
+            assert!(TRIP_FIELDS.contains(&k.as_str()), "{k} missing");
+        }
+        for f in ROUTE_FIELDS.iter().chain(&VEHICLE_FIELDS) {
+            assert!(TRIP_FIELDS.contains(f));
+        }
+    }
+
+    #[test]
+    fn every_choice_deserializes() {
+        for f in TRIP_FIELDS {
+            if let Some(names) = choices(f) {
+                for n in names {
+                    let mut t = toml::Table::new();
+                    t.insert(f.to_string(), toml::Value::String(n.to_string()));
+                    assert!(t.try_into::<TripConfig>().is_ok(), "{f} = {n}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn vehicle_leaves_of_small_car() {
+        let (t, _) = vehicle_toml("small_car", Path::new(".")).unwrap();
+        let leaves = vehicle_leaves(&t);
+        for p in [
+            "motor.max_efficiency",
+            "battery.capacity_kwh",
+            "mass.payload_kg",
+            "battery.voltage.p1",
+            "cabin.heater",
+        ] {
+            assert!(leaves.iter().any(|l| l == p), "{p}");
+        }
+        assert!(!leaves.iter().any(|l| l == "name" || l == "description"));
+    }
+
+    #[test]
+    fn suggestions_rank_by_distance() {
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
+        let s = suggest(
+            "vehicle.motor.max_eficiency",
+            [
+                "vehicle.motor.max_efficiency",
+                "vehicle.motor.base_efficiency",
+                "driver",
+            ],
+        );
+        assert_eq!(s, vec!["vehicle.motor.max_efficiency".to_string()]);
+        assert!(suggest("zzzzzzzz", ["driver"]).is_empty());
+    }
+
+    #[test]
+    fn value_type_messages() {
+        assert_eq!(
+            check_trip_value("driver", &ParamValue::Int(3)).unwrap_err(),
+            "driver = 3: expected a string, one of passive, standard, aggressive"
+        );
+        let e = check_trip_value("season", &ParamValue::Str("wintr".into())).unwrap_err();
+        assert!(
+            e.contains("unknown value (allowed: summer, transition, winter; did you mean winter?)"),
+            "{e}"
+        );
+        let e = check_trip_value("month", &ParamValue::Float(2.5)).unwrap_err();
+        assert!(e.starts_with("month = 2.5: "), "{e}");
+        assert!(check_trip_value("technology_year", &ParamValue::Int(2030)).is_ok());
+        assert!(check_trip_value("cabin_climate", &ParamValue::Bool(true)).is_ok());
+        let (t, _) = vehicle_toml("small_car", Path::new(".")).unwrap();
+        assert!(check_vehicle_value(&t, "battery.capacity_kwh", &ParamValue::Int(40)).is_ok());
+        let e = check_vehicle_value(&t, "battery.capacity_kwh", &ParamValue::Str("big".into()))
+            .unwrap_err();
+        assert!(
+            e.starts_with("vehicle.battery.capacity_kwh = \"big\": "),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,413 @@
+//! [`load_spec`]: parse and validate a spec into a [`Plan`]; the
+//! `evsweep expand` report. Reads the files the spec names (vehicle files,
+//! cycle CSVs, climates, profiles), never writes.
+//!
+//! Validation, in order, each step stopping at the first problem:
+//! 1. TOML syntax and shape (keys, ranges, zip lengths, duplicate axes);
+//! 2. vehicle presets/files, then every parameter path (suggesting near names);
+//! 3. `partition_by` entries, and the grid size against `max_cells`;
+//! 4. every single value's type (through `TripConfig` and `VehicleSpec`),
+//!    and every cycle and climate named;
+//! 5. grids up to [`FULL_CHECK_MAX_CELLS`]: every cell resolved (vehicle
+//!    build, route, conditions, through the shared caches), so an
+//!    out-of-range combination fails before anything runs. Larger grids:
+//!    each dimension's values, with every other axis at its first value;
+//!    a residual failure then surfaces per cell at run time
+//!    ([`crate::sweep::CellError`]) and is recorded without stopping the run.
+
+use super::cell::ParamValue;
+use super::error::{chain, thousands, Location, SpecError};
+use super::grid::{Grid, GridProblem};
+use super::paths::{
+    check_trip_value, check_vehicle_value, suggest, toml_text, vehicle_leaves, TRIP_FIELDS,
+    VEHICLE_PREFIX,
+};
+use super::resolve::Core;
+use super::spec::{parse, Axis, SweepSpec, TimeseriesMode};
+use crate::climate::Climate;
+use crate::cycles::CycleSpec;
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Grids up to this many cells have every cell resolved at load time.
+pub const FULL_CHECK_MAX_CELLS: u64 = 200_000;
+
+/// A validated sweep, ready to run.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The checked spec.
+    pub spec: SweepSpec,
+    /// The spec text as given (for the manifest).
+    pub spec_text: String,
+    /// The spec's name in messages (normally its path).
+    pub source_name: String,
+    /// Directory that relative paths in the spec are taken from.
+    pub base_dir: PathBuf,
+    /// The grid.
+    pub grid: Grid,
+    /// Resolution state shared with every [`super::Resolver`] of the plan.
+    pub(crate) core: Arc<Core>,
+}
+
+/// Parses and validates a spec completely (see the module docs): no run
+/// may start on a bad spec. `source_name` names it in errors, `base_dir`
+/// resolves relative paths, `max_cells` bounds the grid.
+pub fn load_spec(
+    text: &str,
+    source_name: &str,
+    base_dir: &Path,
+    max_cells: u64,
+) -> Result<Plan, SpecError> {
+    let parsed = parse(text, source_name, max_cells)?;
+    let (spec, spans) = (parsed.spec, parsed.spans);
+    let at = |span: &Range<usize>| Location::at(source_name, text, span.start);
+
+    // Every (path, value, where) the spec sets: base entries and axis values.
+    let mut entries: Vec<(&str, &str, &ParamValue, &Range<usize>)> = Vec::new();
+    for ((k, v), s) in spec.base.iter().zip(&spans.base) {
+        entries.push(("base", k, v, s));
+    }
+    for (a, s) in spec.axes.iter().zip(&spans.axes) {
+        for v in &a.values {
+            entries.push(("axis", &a.name, v, s));
+        }
+    }
+    let value_err =
+        |context: &str, path: &str, span: &Range<usize>, message: String| SpecError::Value {
+            at: at(span),
+            context: context.to_string(),
+            path: path.to_string(),
+            message,
+        };
+
+    // Vehicle presets and files first: their trees define the `vehicle.*` paths.
+    for &(context, path, v, span) in entries.iter().filter(|e| e.1 == "vehicle") {
+        check_trip_value(path, v).map_err(|m| value_err(context, path, span, m))?;
+        if let ParamValue::Str(name) = v {
+            crate::sim::config::vehicle_toml(name, base_dir).map_err(|e| {
+                value_err(
+                    context,
+                    path,
+                    span,
+                    format!("{path} = {}: {}", toml_text(v), chain(&e)),
+                )
+            })?;
+        }
+    }
+    let grid =
+        Grid::new(&spec).map_err(|GridProblem::TooLarge(cells)| SpecError::TooManyCells {
+            at: Location::file(source_name),
+            cells,
+            max: max_cells,
+        })?;
+    let core = Core::new(&spec, grid.clone(), base_dir.to_path_buf());
+    let mut known: BTreeSet<String> = TRIP_FIELDS.iter().map(|s| s.to_string()).collect();
+    for (_, t) in core.vehicle_tables() {
+        if let Ok((table, _)) = t {
+            known.extend(
+                vehicle_leaves(table)
+                    .into_iter()
+                    .map(|l| format!("{VEHICLE_PREFIX}{l}")),
+            );
+        }
+    }
+
+    // Paths.
+    let paths = spec
+        .base
+        .iter()
+        .zip(&spans.base)
+        .map(|((k, _), s)| ("base", k, s))
+        .chain(
+            spec.axes
+                .iter()
+                .zip(&spans.axes)
+                .map(|(a, s)| ("axis", &a.name, s)),
+        );
+    for (context, path, span) in paths {
+        if !known.contains(&**path) {
+            return Err(SpecError::UnknownPath {
+                at: at(span),
+                context: context.into(),
+                path: path.to_string(),
+                suggestions: suggest(path, known.iter().map(String::as_str)),
+            });
+        }
+    }
+
+    // Output partitions.
+    for (p, s) in spec.output.partition_by.iter().zip(&spans.partition_by) {
+        if !spec.axes.iter().any(|a| a.name == *p) {
+            let names: Vec<&str> = spec.axes.iter().map(|a| &*a.name).collect();
+            return Err(SpecError::PartitionNotAxis {
+                at: at(s),
+                name: p.to_string(),
+                axes: if names.is_empty() {
+                    "none".into()
+                } else {
+                    names.join(", ")
+                },
+            });
+        }
+    }
+
+    if grid.len() > max_cells {
+        return Err(SpecError::TooManyCells {
+            at: Location::file(source_name),
+            cells: grid.len().into(),
+            max: max_cells,
+        });
+    }
+
+    // Types of single values, and the cycles and climates they name.
+    for &(context, path, v, span) in &entries {
+        match path.strip_prefix(VEHICLE_PREFIX) {
+            Some(rel) => {
+                for (_, t) in core.vehicle_tables() {
+                    if let Ok((table, _)) = t {
+                        check_vehicle_value(table, rel, v)
+                            .map_err(|m| value_err(context, path, span, m))?;
+                    }
+                }
+            }
+            None => check_trip_value(path, v).map_err(|m| value_err(context, path, span, m))?,
+        }
+        if let ParamValue::Str(s) = v {
+            let problem = match path {
+                "cycle" => CycleSpec::parse(s)
+                    .and_then(|c| c.load(base_dir))
+                    .err()
+                    .map(|e| chain(&e)),
+                "climate" => climate_problem(s, base_dir),
+                _ => None,
+            };
+            if let Some(m) = problem {
+                return Err(value_err(
+                    context,
+                    path,
+                    span,
+                    format!("{path} = {}: {m}", toml_text(v)),
+                ));
+            }
+        }
+    }
+
+    // Cells: every one for a small grid, else each dimension's values.
+    let checks: Vec<(u64, Location)> = if grid.len() <= FULL_CHECK_MAX_CELLS {
+        (0..grid.len())
+            .map(|i| (i, Location::file(source_name)))
+            .collect()
+    } else {
+        grid.one_dimension_cells()
+            .into_iter()
+            .map(|(i, axis)| (i, at(&spans.axes[axis])))
+            .collect()
+    };
+    let mut first: Option<(String, String, Location)> = None;
+    let mut more_failing = 0u64;
+    for (i, loc) in checks {
+        let cell = grid.cell(i);
+        if let Err(message) = core.resolve(&cell) {
+            if first.is_none() {
+                first = Some((grid.describe(&cell), message, loc));
+            } else {
+                more_failing += 1;
+            }
+        }
+    }
+    if let Some((cell, message, at)) = first {
+        return Err(SpecError::Cell {
+            at,
+            cell,
+            message,
+            more_failing,
+        });
+    }
+
+    Ok(Plan {
+        spec,
+        spec_text: text.to_string(),
+        source_name: source_name.to_string(),
+        base_dir: base_dir.to_path_buf(),
+        grid,
+        core: Arc::new(core),
+    })
+}
+
+fn climate_problem(name: &str, base_dir: &Path) -> Option<String> {
+    let r = if name.ends_with(".toml") {
+        let path = base_dir.join(name);
+        match std::fs::read_to_string(&path) {
+            Ok(t) => Climate::from_toml_str(&t, &path.display().to_string()).map(|_| ()),
+            Err(e) => return Some(format!("cannot read {}: {e}", path.display())),
+        }
+    } else {
+        Climate::preset(name).map(|_| ())
+    };
+    r.err().map(|e| chain(&e))
+}
+
+/// At most this many values are listed per axis in the report.
+const REPORT_VALUES: usize = 8;
+
+fn list_values(values: &[ParamValue]) -> String {
+    let show = |v: &[ParamValue]| {
+        v.iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if values.len() <= REPORT_VALUES {
+        show(values)
+    } else {
+        format!(
+            "{}, …, {}",
+            show(&values[..4]),
+            show(&values[values.len() - 2..])
+        )
+    }
+}
+
+/// The `evsweep expand` report: axes with their value counts and values
+/// (abbreviated when long), zip groups, grid size, partitions, time series
+/// mode, and the first `first` cells as a table.
+pub fn expand_report(plan: &Plan, first: usize) -> String {
+    let spec = &plan.spec;
+    let grid = &plan.grid;
+    let mut s = String::new();
+    // Writing into a String cannot fail; the results are ignored for that reason.
+    let _ = writeln!(s, "sweep {} ({})", spec.name, plan.source_name);
+    if !spec.description.is_empty() {
+        let _ = writeln!(s, "  {}", spec.description);
+    }
+    let _ = writeln!(s, "seed: {}", spec.seed);
+    if !spec.base.is_empty() {
+        let _ = writeln!(s, "base:");
+        for (k, v) in &spec.base {
+            let overridden = spec.axes.iter().any(|a| a.name == *k);
+            let _ = writeln!(
+                s,
+                "  {k} = {}{}",
+                toml_text(v),
+                if overridden {
+                    "  (overridden by an axis)"
+                } else {
+                    ""
+                }
+            );
+        }
+    }
+    let width = spec
+        .axes
+        .iter()
+        .map(|a| a.name.chars().count())
+        .max()
+        .unwrap_or(0);
+    let _ = writeln!(s, "axes ({}):", spec.axes.len());
+    for a in &spec.axes {
+        let zip = a
+            .zip_group
+            .map(|g| format!("  [zip {}]", g + 1))
+            .unwrap_or_default();
+        let _ = writeln!(
+            s,
+            "  {:width$}  {:>5}  {}{zip}",
+            a.name,
+            a.values.len(),
+            list_values(&a.values)
+        );
+    }
+    let groups: BTreeSet<usize> = spec.axes.iter().filter_map(|a| a.zip_group).collect();
+    if !groups.is_empty() {
+        let _ = writeln!(s, "zip groups:");
+        for g in groups {
+            let members: Vec<&Axis> = spec
+                .axes
+                .iter()
+                .filter(|a| a.zip_group == Some(g))
+                .collect();
+            let names: Vec<&str> = members.iter().map(|a| &*a.name).collect();
+            let n = members.first().map_or(0, |a| a.values.len());
+            let _ = writeln!(
+                s,
+                "  zip {}: {} ({n} values each, counted once)",
+                g + 1,
+                names.join(", ")
+            );
+        }
+    }
+    let mut factors: Vec<String> = Vec::new();
+    let mut seen_groups = BTreeSet::new();
+    for a in &spec.axes {
+        match a.zip_group {
+            Some(g) if !seen_groups.insert(g) => {}
+            _ => factors.push(a.values.len().to_string()),
+        }
+    }
+    let _ = writeln!(
+        s,
+        "grid: {} cells{}",
+        thousands(grid.len().into()),
+        if factors.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", factors.join(" × "))
+        }
+    );
+    let partition: Vec<&str> = spec.output.partition_by.iter().map(|p| &**p).collect();
+    let _ = writeln!(
+        s,
+        "partition_by: {}",
+        if partition.is_empty() {
+            "(none)".to_string()
+        } else {
+            partition.join(", ")
+        }
+    );
+    let ts = match spec.output.timeseries {
+        TimeseriesMode::Off => "off (summary only)".to_string(),
+        TimeseriesMode::Every { every_s } => format!("every {every_s} s"),
+    };
+    let _ = writeln!(s, "timeseries: {ts}");
+    let _ = writeln!(s, "compression: {}", spec.output.compression.name());
+
+    let n = (first as u64).min(grid.len());
+    if n > 0 {
+        let _ = writeln!(s, "first {n} cells:");
+        let cells: Vec<_> = (0..n).map(|i| grid.cell(i)).collect();
+        let mut header: Vec<String> = vec!["index".into(), "cell_id".into()];
+        header.extend(grid.axis_names().iter().map(|a| a.to_string()));
+        let rows: Vec<Vec<String>> = cells
+            .iter()
+            .map(|c| {
+                let mut r = vec![c.index.to_string(), c.id.to_string()];
+                r.extend(c.axes.iter().map(|v| v.to_string()));
+                r
+            })
+            .collect();
+        let widths: Vec<usize> = (0..header.len())
+            .map(|j| {
+                rows.iter()
+                    .map(|r| r[j].chars().count())
+                    .chain([header[j].chars().count()])
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        for r in std::iter::once(&header).chain(&rows) {
+            let line: Vec<String> = r
+                .iter()
+                .zip(&widths)
+                .map(|(c, w)| format!("{c:w$}"))
+                .collect();
+            let _ = writeln!(s, "  {}", line.join("  ").trim_end());
+        }
+        if grid.len() > n {
+            let _ = writeln!(s, "  … {} more", thousands((grid.len() - n).into()));
+        }
+    }
+    s
+}
