@@ -20,6 +20,8 @@ mod paths;
 mod plan;
 mod resolve;
 mod spec;
+#[cfg(test)]
+mod tests;
 
 pub use cell::{cell_id, CellId, ParamValue};
 pub use error::{line_col, CellError, Location, ShardError, SpecError};
