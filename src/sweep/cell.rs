@@ -39,6 +39,42 @@ impl ParamValue {
         })
     }
 
+    /// The bytes [`ParamValue::hash_into`] feeds the hasher, appended to
+    /// `out` (the grid precomputes the id hash from them; a test keeps the
+    /// two in step).
+    pub fn stable_bytes(&self, out: &mut Vec<u8>) {
+        let f64_bits = |v: f64| {
+            // As `StableHasher::write_f64`: -0.0 → 0.0, every NaN → NAN.
+            let v = if v == 0.0 {
+                0.0
+            } else if v.is_nan() {
+                f64::NAN
+            } else {
+                v
+            };
+            v.to_bits().to_le_bytes()
+        };
+        match self {
+            ParamValue::Str(s) => {
+                out.extend_from_slice(&1u64.to_le_bytes());
+                out.extend_from_slice(&(s.len() as u64).to_le_bytes());
+                out.extend_from_slice(s.as_bytes());
+            }
+            ParamValue::Int(i) => {
+                out.extend_from_slice(&3u64.to_le_bytes());
+                out.extend_from_slice(&f64_bits(*i as f64));
+            }
+            ParamValue::Float(f) => {
+                out.extend_from_slice(&3u64.to_le_bytes());
+                out.extend_from_slice(&f64_bits(*f));
+            }
+            ParamValue::Bool(b) => {
+                out.extend_from_slice(&4u64.to_le_bytes());
+                out.extend_from_slice(&(*b as u64).to_le_bytes());
+            }
+        }
+    }
+
     /// Feeds the value, with its type, into a stable hasher.
     pub fn hash_into(&self, h: &mut StableHasher) {
         match self {
@@ -127,5 +163,27 @@ mod tests {
         ];
         assert_eq!(cell_id(1, &a), cell_id(1, &d));
         assert_eq!(format!("{}", CellId(255)), "00000000000000ff");
+    }
+
+    #[test]
+    fn stable_bytes_are_what_hash_into_writes() {
+        for v in [
+            ParamValue::Str("small_car".into()),
+            ParamValue::Str("".into()),
+            ParamValue::Int(-5),
+            ParamValue::Int(0),
+            ParamValue::Float(-0.0),
+            ParamValue::Float(f64::NAN),
+            ParamValue::Float(0.935),
+            ParamValue::Bool(true),
+        ] {
+            let mut a = StableHasher::new();
+            v.hash_into(&mut a);
+            let mut bytes = Vec::new();
+            v.stable_bytes(&mut bytes);
+            let mut b = StableHasher::new();
+            b.write_bytes(&bytes);
+            assert_eq!(a.finish(), b.finish(), "{v:?}");
+        }
     }
 }

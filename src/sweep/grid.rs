@@ -9,6 +9,7 @@
 
 use super::cell::{CellId, ParamValue};
 use super::error::ShardError;
+use super::idhash::{FastIds, Part, MAX_TABLED_AXES};
 use super::spec::SweepSpec;
 use crate::rng::StableHasher;
 use std::ops::Range;
@@ -49,6 +50,8 @@ pub struct Grid {
     id_prefix: StableHasher,
     /// The rest of the id hash, sorted by path.
     id_rest: Vec<IdPart>,
+    /// The same hash, precomputed per axis value (`None` for huge grids).
+    fast: Option<FastIds>,
 }
 
 /// Why a grid cannot be built (mapped to a `SpecError` by the caller, who
@@ -112,6 +115,14 @@ impl Grid {
         );
         // The same order as `cell_id`: by path (paths are unique here).
         parts.sort_by(|a, b| a.0.cmp(&b.0));
+        let fast_parts: Vec<Part> = parts
+            .iter()
+            .map(|(_, p)| match p {
+                IdPart::Base(k, v) => Part::Base(k.clone(), v.clone()),
+                IdPart::Axis(a) => Part::Axis(*a),
+            })
+            .collect();
+        let fast = FastIds::new(spec.seed, &fast_parts, &axis_names, &values);
         let mut id_prefix = StableHasher::new();
         id_prefix.write_u64(spec.seed);
         let mut rest = Vec::with_capacity(parts.len());
@@ -137,6 +148,7 @@ impl Grid {
             base,
             id_prefix,
             id_rest: rest,
+            fast,
         })
     }
 
@@ -171,21 +183,9 @@ impl Grid {
         &self.base
     }
 
-    /// The value index of every axis for cell `index`, written into `out`
-    /// (cleared first). Panics if `index >= len()`.
-    pub fn digits_into(&self, index: u64, out: &mut Vec<usize>) {
-        assert!(
-            index < self.len,
-            "cell {index} out of a grid of {}",
-            self.len
-        );
-        out.clear();
-        let mut rem = index;
-        for d in &self.dims {
-            let digit = (rem / d.stride) as usize;
-            rem %= d.stride;
-            out.extend(d.axes.clone().map(|_| digit));
-        }
+    /// The axes of each dimension (a single axis or a zip group), in order.
+    pub(crate) fn dimensions(&self) -> impl Iterator<Item = Range<usize>> + '_ {
+        self.dims.iter().map(|d| d.axes.clone())
     }
 
     /// For each dimension and each of its values, the index of the cell
@@ -214,6 +214,8 @@ impl Grid {
             self.len
         );
         let mut axes = Vec::with_capacity(self.axis_names.len());
+        // Value index per axis, on the stack, for the precomputed id hash.
+        let mut digits = [0u32; MAX_TABLED_AXES];
         let mut rem = index;
         for d in &self.dims {
             // Most significant dimension first: forward order, no buffer.
@@ -221,14 +223,22 @@ impl Grid {
             rem %= d.stride;
             for a in d.axes.clone() {
                 axes.push(self.values[a][digit].clone());
+                if let Some(slot) = digits.get_mut(a) {
+                    // `FastIds` exists only for grids whose values fit u32 indices.
+                    *slot = digit as u32;
+                }
             }
         }
-        let id = self.id_of(&axes);
+        let id = match &self.fast {
+            Some(f) => f.id(&digits),
+            None => self.id_of(&axes),
+        };
         Cell { index, id, axes }
     }
 
     /// The id of the cell with these axis values; equals
-    /// `cell_id(seed, &self.params(cell))`, computed without building the list.
+    /// `cell_id(seed, &self.params(cell))`, computed without building the
+    /// list (byte-wise; [`Grid::cell`] uses precomputed tables).
     pub fn id_of(&self, axes: &[ParamValue]) -> CellId {
         let mut h = self.id_prefix.clone();
         for p in &self.id_rest {
@@ -410,6 +420,7 @@ mod tests {
             let p = g.params(&c);
             assert_eq!(p.len(), 3);
             assert_eq!(c.id, cell_id(7, &p));
+            assert_eq!(c.id, g.id_of(&c.axes));
         }
         assert_eq!(g.describe(&g.cell(4)), "{a0=1, a1=1}");
     }
@@ -469,6 +480,10 @@ mod tests {
                 * if zip_members > 0 { zip_len as u64 } else { 1 };
             prop_assert_eq!(g.len(), expected);
             // Distinct combinations (compared through their debug text: f64 is not Hash).
+            for i in 0..g.len() {
+                let c = g.cell(i);
+                prop_assert_eq!(c.id, cell_id(7, &g.params(&c)));
+            }
             let texts: HashSet<String> = (0..g.len()).map(|i| format!("{:?}", g.cell(i).axes)).collect();
             prop_assert_eq!(texts.len() as u64, g.len());
             let mut seen = vec![0u8; g.len() as usize];

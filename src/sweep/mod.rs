@@ -16,6 +16,7 @@
 pub mod cell;
 mod error;
 mod grid;
+mod idhash;
 mod paths;
 mod plan;
 mod resolve;

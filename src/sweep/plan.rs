@@ -162,6 +162,43 @@ pub fn load_spec(
         });
     }
 
+    // Every cell must differ from every other (ids are hashes of the
+    // parameters, and `40` and `40.0` hash alike): no value, or zip tuple,
+    // twice in one dimension.
+    for dim in grid.dimensions() {
+        let mut seen = std::collections::HashMap::new();
+        for v in 0..spec.axes[dim.start].values.len() {
+            let mut h = crate::rng::StableHasher::new();
+            for a in dim.clone() {
+                spec.axes[a].values[v].hash_into(&mut h);
+            }
+            if let Some(first) = seen.insert(h.finish(), v) {
+                let a = &spec.axes[dim.start];
+                let shown: Vec<String> = dim
+                    .clone()
+                    .map(|a| {
+                        format!(
+                            "{} = {}",
+                            spec.axes[a].name,
+                            toml_text(&spec.axes[a].values[v])
+                        )
+                    })
+                    .collect();
+                return Err(value_err(
+                    "axis",
+                    &a.name,
+                    &spans.axes[dim.start],
+                    format!(
+                        "{} is given twice (values {} and {}); the cells would repeat",
+                        shown.join(", "),
+                        first + 1,
+                        v + 1
+                    ),
+                ));
+            }
+        }
+    }
+
     // Types of single values, and the cycles and climates they name.
     for &(context, path, v, span) in &entries {
         match path.strip_prefix(VEHICLE_PREFIX) {
@@ -196,22 +233,27 @@ pub fn load_spec(
     }
 
     // Cells: every one for a small grid, else each dimension's values.
-    let checks: Vec<(u64, Location)> = if grid.len() <= FULL_CHECK_MAX_CELLS {
-        (0..grid.len())
-            .map(|i| (i, Location::file(source_name)))
-            .collect()
-    } else {
-        grid.one_dimension_cells()
-            .into_iter()
-            .map(|(i, axis)| (i, at(&spans.axes[axis])))
-            .collect()
-    };
+    // Locations are made only on failure: a grid may have 200,000 cells.
+    let checks: Box<dyn Iterator<Item = (u64, Option<usize>)>> =
+        if grid.len() <= FULL_CHECK_MAX_CELLS {
+            Box::new((0..grid.len()).map(|i| (i, None)))
+        } else {
+            Box::new(
+                grid.one_dimension_cells()
+                    .into_iter()
+                    .map(|(i, axis)| (i, Some(axis))),
+            )
+        };
     let mut first: Option<(String, String, Location)> = None;
     let mut more_failing = 0u64;
-    for (i, loc) in checks {
+    for (i, axis) in checks {
         let cell = grid.cell(i);
         if let Err(message) = core.resolve(&cell) {
             if first.is_none() {
+                let loc = match axis {
+                    Some(a) => at(&spans.axes[a]),
+                    None => Location::file(source_name),
+                };
                 first = Some((grid.describe(&cell), message, loc));
             } else {
                 more_failing += 1;

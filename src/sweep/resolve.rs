@@ -83,7 +83,6 @@ struct Role {
 }
 
 /// The shared, immutable part of resolution plus the caches.
-#[derive(Debug)]
 pub(crate) struct Core {
     grid: Grid,
     base_dir: PathBuf,
@@ -104,6 +103,19 @@ pub(crate) struct Core {
 #[derive(Debug, Clone)]
 pub struct Resolver {
     core: Arc<Core>,
+}
+
+impl std::fmt::Debug for Core {
+    /// Sizes only: the caches hold whole routes.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (trips, vehicles, routes) = self.cache_sizes();
+        f.debug_struct("Core")
+            .field("base_dir", &self.base_dir)
+            .field("cached_trips", &trips)
+            .field("cached_vehicles", &vehicles)
+            .field("cached_routes", &routes)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Core {

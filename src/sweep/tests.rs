@@ -282,6 +282,24 @@ fn scalar_axis_is_rejected() {
     );
 }
 
+#[test]
+fn repeated_values_are_rejected() {
+    let e = err("name = \"x\"\n[axes]\n\"vehicle.battery.capacity_kwh\" = [40, 50, 40.0]\n");
+    assert_eq!(
+        e,
+        "sweeps/t.toml:3:1: axis `vehicle.battery.capacity_kwh`: vehicle.battery.capacity_kwh = 40 is given twice (values 1 and 3); the cells would repeat"
+    );
+    // In a zip group only the whole tuple must differ.
+    assert_eq!(load("name = \"x\"\n[[zip]]\nseason = [\"winter\", \"winter\"]\nclimate = [\"germany\", \"madrid\"]\n").unwrap().grid.len(), 2);
+}
+
+#[test]
+fn resolver_is_shareable_across_threads() {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<Resolver>();
+    send_sync::<Plan>();
+}
+
 // ---- good specs ------------------------------------------------------------
 
 #[test]
@@ -315,6 +333,13 @@ fn reference_specs_load_with_expected_sizes() {
 
     let p = reference("technology.toml");
     assert_eq!(p.grid.len(), 3240);
+    let mut ids = HashSet::new();
+    for i in 0..p.grid.len() {
+        let c = p.grid.cell(i);
+        assert_eq!(c.id, cell_id(p.spec.seed, &p.grid.params(&c)));
+        ids.insert(c.id);
+    }
+    assert_eq!(ids.len(), 3240);
     // 2 vehicles × 3 years × 3 payloads × 2 × 2 efficiencies × 5 capacities;
     // routes: 3 climates × 3 seasons.
     let (_, vehicles, routes) = Resolver::new(&p).cache_sizes();
@@ -431,4 +456,25 @@ fn large_grids_check_each_value_once() {
         .unwrap_err()
         .to_string();
     assert!(e.starts_with("sweeps/t.toml:5:1: cell {head_wind_mps=0, vehicle.mass.payload_kg=0, vehicle.battery.capacity_kwh=-1}: vehicle.battery.capacity_kwh = -1"), "{e}");
+}
+
+/// Expansion speed (run in release: `cargo test --release --lib sweep::tests::expansion_speed -- --ignored --nocapture`).
+#[test]
+#[ignore = "timing; run by hand in release"]
+fn expansion_speed() {
+    let text = "name = \"x\"\n[base]\nclimate = \"germany\"\n[axes]\nvehicle = [\"small_car\", \"small_truck\"]\ndriver = [\"passive\", \"standard\", \"aggressive\"]\nseason = [\"summer\", \"transition\", \"winter\"]\nterrain = [\"flat\", \"hilly\"]\nclimate = [\"germany\", \"madrid\", \"helsinki\"]\ntechnology_year = [2020, 2030, 2050]\n\"vehicle.battery.capacity_kwh\" = { from = 40, to = 130, step = 10 }\n\"vehicle.mass.payload_kg\" = { from = 0, to = 900, step = 100 }\n\"vehicle.motor.max_efficiency\" = [0.90, 0.91, 0.92, 0.93, 0.94]\n\"vehicle.inverter.efficiency\" = { from = 0.95, to = 0.985, step = 0.005 }\n\"start_soc\" = [0.6, 0.9]\nhead_wind_mps = [0, 2, 4, 6]\n";
+    let parsed = super::spec::parse(text, "t", u64::MAX).unwrap();
+    let grid = Grid::new(&parsed.spec).unwrap();
+    assert_eq!(grid.len(), 2 * 3 * 3 * 2 * 3 * 3 * 10 * 10 * 5 * 8 * 2 * 4);
+    let t = std::time::Instant::now();
+    let mut acc = 0u64;
+    for i in 0..grid.len() {
+        acc ^= grid.cell(i).id.0;
+    }
+    let s = t.elapsed().as_secs_f64();
+    println!(
+        "expanded {} cells with ids in {s:.2} s ({:.1} M cells/s), xor {acc:x}",
+        grid.len(),
+        grid.len() as f64 / s / 1e6
+    );
 }
