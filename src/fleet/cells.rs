@@ -1,0 +1,471 @@
+//! Reading a sweep's summary back with Polars, and finding the cells a
+//! fleet needs in it. Does IO (reads the summary tree and the manifest).
+//!
+//! The summary is one Hive-partitioned table, `<sweep>/summary/<k=v>/…/
+//! part-*.parquet`; Polars scans the directory lazily, with the partition
+//! keys as columns, and reads only the columns the fleet needs. The match
+//! itself is a hash lookup here rather than a Polars join, so that every
+//! cell the fleet needs is checked one by one — present, unique, ok — and
+//! a miss is reported with its combination instead of silently dropping
+//! rows.
+//!
+//! A parameter the fleet fixes (`vehicle`, `technology_year`, `season`, …)
+//! is either an axis, hence a column, or the same for every cell: its
+//! `[base]` value from the sweep's `manifest.json`, else the
+//! [`TripConfig`] default. Values are compared as text, numbers in Rust's
+//! shortest form (`2030`, `0.95`), so an integer axis matches an integer
+//! year whichever type Parquet or the Hive path gave it.
+
+use super::compute::Rates;
+use super::spec::FleetSpec;
+use super::FleetError;
+use crate::output::{Manifest, MANIFEST_FILE, SUMMARY_COLUMNS, SUMMARY_TABLE};
+use crate::sim::config::TripConfig;
+use crate::sweep::Location;
+use polars::prelude::*;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// Summary columns that are neither axes nor trip results.
+const FIXED_COLUMNS: [&str; 4] = ["cell_id", "cell_index", "cell_status", "error"];
+/// The column the projection is built on.
+const CONSUMPTION: &str = "consumption_kwh_per_100km";
+/// Parameters checked once for the whole sweep when they are not axes;
+/// naming them in every missing-cell message would only lengthen it.
+const QUIET: [&str; 2] = ["climate", "conditions"];
+
+/// A number as the lookups compare it: Rust's shortest round-trip form.
+fn num(x: f64) -> String {
+    format!("{x}")
+}
+
+/// A scalar TOML value as the lookups compare it; `None` for tables and arrays.
+fn toml_text(v: &toml::Value) -> Option<String> {
+    Some(match v {
+        toml::Value::String(s) => s.clone(),
+        // Exact for every integer below 2^53: years, months, counts.
+        toml::Value::Integer(i) => num(*i as f64),
+        toml::Value::Float(f) => num(*f),
+        toml::Value::Boolean(b) => b.to_string(),
+        _ => return None,
+    })
+}
+
+/// Where a parameter's one value comes from when it is not an axis.
+const FROM_BASE: &str = "from its [base]";
+const FROM_DEFAULT: &str = "the default";
+const FROM_NOWHERE: &str = "neither an axis nor set in its [base]";
+
+/// Every visible file under the summary tree must be a Parquet part:
+/// Polars would try to read anything else. Returns the number of parts.
+fn check_summary_files(sweep: &Path, dir: &Path) -> Result<usize, FleetError> {
+    let io = |path: &Path, source| {
+        FleetError::Output(crate::output::OutputError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    };
+    if !dir.is_dir() {
+        return Err(FleetError::NoSummary {
+            path: sweep.to_path_buf(),
+        });
+    }
+    let mut parts = 0;
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).map_err(|e| io(&d, e))? {
+            let entry = entry.map_err(|e| io(&d, e))?;
+            let path = entry.path();
+            if entry.file_type().map_err(|e| io(&path, e))?.is_dir() {
+                stack.push(path);
+            } else if entry.file_name().to_str().is_some_and(|n| {
+                n.ends_with(".parquet") && !n.starts_with('.')
+            }) {
+                parts += 1;
+            } else {
+                return Err(FleetError::StrayFile { path });
+            }
+        }
+    }
+    if parts == 0 {
+        return Err(FleetError::NoSummary {
+            path: sweep.to_path_buf(),
+        });
+    }
+    Ok(parts)
+}
+
+/// The `[base]` table of the sweep's spec, from its manifest; empty when
+/// the sweep has no manifest (a table written by other means).
+fn manifest_base(sweep: &Path) -> Result<toml::Table, FleetError> {
+    let Some(m) = Manifest::read(sweep)? else {
+        return Ok(toml::Table::new());
+    };
+    let spec: toml::Table = m.spec_text.parse().map_err(|e: toml::de::Error| {
+        let file = sweep.join(MANIFEST_FILE).display().to_string();
+        FleetError::Toml {
+            at: Location::file(&file),
+            message: format!("spec_text: {}", e.message().trim_end()),
+        }
+    })?;
+    Ok(match spec.get("base") {
+        Some(toml::Value::Table(t)) => t.clone(),
+        _ => toml::Table::new(),
+    })
+}
+
+/// The trip defaults as a TOML table, by field name.
+fn trip_defaults() -> toml::Table {
+    // `TripConfig` is plain data with serde derives; should serialising it
+    // ever fail, the defaults are unknown and every non-axis parameter is
+    // reported as not set, which is an error message, not a wrong result.
+    toml::Table::try_from(TripConfig::default()).unwrap_or_default()
+}
+
+/// One query entry: a parameter and the value the fleet needs (`None`:
+/// any, allowed only where the sweep has one value for it).
+pub(crate) type Query<'a> = [(&'a str, Option<String>)];
+
+/// A sweep's summary, read for lookups by a fixed set of parameters.
+pub(crate) struct SweepCells {
+    sweep: PathBuf,
+    /// The looked-up parameters that are columns (axes), in lookup order.
+    columns: Vec<String>,
+    /// The others: the sweep's one value for every cell, and its origin.
+    constants: HashMap<String, (Option<String>, &'static str)>,
+    /// The sweep's axis columns the fleet does not look up.
+    other_axes: Vec<String>,
+    /// Row indices by the values of `columns`.
+    index: HashMap<Vec<String>, Vec<usize>>,
+    keys: Vec<Vec<String>>,
+    cell_id: Vec<Option<String>>,
+    status: Vec<Option<String>>,
+    error: Vec<Option<String>>,
+    consumption: Vec<Option<f64>>,
+}
+
+impl SweepCells {
+    /// Reads the summary of the sweep in `sweep` for lookups by `params`.
+    pub(crate) fn read(sweep: &Path, params: &[&str]) -> Result<Self, FleetError> {
+        let dir = sweep.join(SUMMARY_TABLE);
+        check_summary_files(sweep, &dir)?;
+        let pl = |source| FleetError::Polars {
+            sweep: sweep.to_path_buf(),
+            source,
+        };
+        let args = ScanArgsParquet {
+            // Without polars' date features the Hive scan must not try to
+            // parse partition values as dates (it panics asking for them).
+            hive_options: HiveOptions {
+                try_parse_dates: false,
+                ..HiveOptions::new_enabled()
+            },
+            ..Default::default()
+        };
+        let mut lf =
+            LazyFrame::scan_parquet(PlRefPath::try_from_path(&dir).map_err(pl)?, args)
+                .map_err(pl)?;
+        let schema = lf.collect_schema().map_err(pl)?;
+        for c in ["cell_id", "cell_status", "error", CONSUMPTION] {
+            if schema.get(c).is_none() {
+                return Err(FleetError::MissingColumn {
+                    sweep: sweep.to_path_buf(),
+                    column: c.to_string(),
+                });
+            }
+        }
+
+        let base = manifest_base(sweep)?;
+        let defaults = trip_defaults();
+        let mut columns = Vec::new();
+        let mut constants = HashMap::new();
+        let mut exprs = Vec::new();
+        for &p in params {
+            match schema.get(p) {
+                Some(dtype) => {
+                    // Numbers to Float64 (one text form for Int64 and
+                    // Float64 axes), names (Categorical, String) to String.
+                    let to = if dtype.is_primitive_numeric() {
+                        DataType::Float64
+                    } else {
+                        DataType::String
+                    };
+                    exprs.push(col(p).cast(to).alias(p));
+                    columns.push(p.to_string());
+                }
+                None => {
+                    let v = match base.get(p).and_then(toml_text) {
+                        Some(v) => (Some(v), FROM_BASE),
+                        None => match defaults.get(p).and_then(toml_text) {
+                            Some(v) => (Some(v), FROM_DEFAULT),
+                            None => (None, FROM_NOWHERE),
+                        },
+                    };
+                    constants.insert(p.to_string(), v);
+                }
+            }
+        }
+        for (c, to) in [
+            ("cell_id", DataType::String),
+            ("cell_status", DataType::String),
+            ("error", DataType::String),
+            (CONSUMPTION, DataType::Float64),
+        ] {
+            exprs.push(col(c).cast(to).alias(c));
+        }
+        let other_axes: Vec<String> = schema
+            .iter_names()
+            .map(|n| n.as_str())
+            .filter(|n| {
+                !FIXED_COLUMNS.contains(n) && !SUMMARY_COLUMNS.contains(n) && !params.contains(n)
+            })
+            .map(str::to_string)
+            .collect();
+
+        let df = lf.select(exprs).collect().map_err(pl)?;
+        let rows = df.height();
+        let mut keys: Vec<Vec<String>> = vec![Vec::with_capacity(columns.len()); rows];
+        for c in &columns {
+            let column = df.column(c).map_err(pl)?;
+            if let Ok(ca) = column.f64() {
+                for (k, v) in keys.iter_mut().zip(ca) {
+                    k.push(v.map(num).unwrap_or_default());
+                }
+            } else {
+                let ca = column.str().map_err(pl)?;
+                for (k, v) in keys.iter_mut().zip(ca) {
+                    k.push(v.unwrap_or_default().to_string());
+                }
+            }
+        }
+        let strings = |c: &str| -> Result<Vec<Option<String>>, FleetError> {
+            Ok(df
+                .column(c)
+                .map_err(pl)?
+                .str()
+                .map_err(pl)?
+                .into_iter()
+                .map(|v| v.map(str::to_string))
+                .collect())
+        };
+        let consumption: Vec<Option<f64>> = df
+            .column(CONSUMPTION)
+            .map_err(pl)?
+            .f64()
+            .map_err(pl)?
+            .into_iter()
+            .collect();
+        let mut index: HashMap<Vec<String>, Vec<usize>> = HashMap::new();
+        for (i, k) in keys.iter().enumerate() {
+            index.entry(k.clone()).or_default().push(i);
+        }
+        Ok(Self {
+            sweep: sweep.to_path_buf(),
+            columns,
+            constants,
+            other_axes,
+            index,
+            keys,
+            cell_id: strings("cell_id")?,
+            status: strings("cell_status")?,
+            error: strings("error")?,
+            consumption,
+        })
+    }
+
+    /// Whether `param` is an axis (a column) of the sweep.
+    pub(crate) fn is_column(&self, param: &str) -> bool {
+        self.columns.iter().any(|c| c == param)
+    }
+
+    /// The battery-side consumption, kWh/100 km, of the one ok cell that
+    /// matches `query` (every parameter the sweep was read for, in order).
+    pub(crate) fn consumption(&self, query: &Query) -> Result<f64, FleetError> {
+        let combination = query
+            .iter()
+            .filter(|(k, _)| self.is_column(k) || !QUIET.contains(k))
+            .filter_map(|(k, v)| v.as_ref().map(|v| format!("{k}={v}")))
+            .collect::<Vec<_>>()
+            .join(", ");
+        for (k, v) in query {
+            if let (Some((have, origin)), Some(v)) = (self.constants.get(*k), v) {
+                if have.as_ref() != Some(v) {
+                    return Err(FleetError::SweepMismatch {
+                        sweep: self.sweep.clone(),
+                        field: k.to_string(),
+                        sweep_value: have.clone().unwrap_or_else(|| "(none)".into()),
+                        origin,
+                        needed: v.clone(),
+                    });
+                }
+            }
+        }
+        let wanted: Vec<Option<&String>> = self
+            .columns
+            .iter()
+            .map(|c| {
+                query
+                    .iter()
+                    .find(|(k, _)| k == c)
+                    .and_then(|(_, v)| v.as_ref())
+            })
+            .collect();
+        let rows: Vec<usize> = if wanted.iter().all(Option::is_some) {
+            let key: Vec<String> = wanted.iter().flatten().map(|s| s.to_string()).collect();
+            self.index.get(&key).cloned().unwrap_or_default()
+        } else {
+            // A column the query leaves open: any value of it matches.
+            (0..self.keys.len())
+                .filter(|&i| {
+                    self.keys[i]
+                        .iter()
+                        .zip(&wanted)
+                        .all(|(have, w)| w.is_none_or(|w| w == have))
+                })
+                .collect()
+        };
+        let row = match rows.as_slice() {
+            [] => {
+                return Err(FleetError::MissingCell {
+                    sweep: self.sweep.clone(),
+                    combination,
+                })
+            }
+            [row] => *row,
+            _ => {
+                return Err(FleetError::AmbiguousCell {
+                    sweep: self.sweep.clone(),
+                    combination,
+                    count: rows.len(),
+                    other_axes: self.other_axes.clone(),
+                })
+            }
+        };
+        let cell_id = self.cell_id[row].clone().unwrap_or_default();
+        if self.status[row].as_deref() != Some("ok") {
+            return Err(FleetError::FailedCell {
+                sweep: self.sweep.clone(),
+                combination,
+                cell_id,
+                error: self.error[row]
+                    .clone()
+                    .unwrap_or_else(|| "(no error message)".into()),
+            });
+        }
+        match self.consumption[row] {
+            Some(c) if c.is_finite() => Ok(c),
+            other => Err(FleetError::FailedCell {
+                sweep: self.sweep.clone(),
+                combination,
+                cell_id,
+                error: format!("{CONSUMPTION} is {other:?} in an ok cell"),
+            }),
+        }
+    }
+}
+
+/// The energy rates of every class, stock entry and month, from the
+/// real-world sweep in `from` and the type-approval sweep in `ta_dir`.
+/// Fails on the first cell the fleet needs that is missing, ambiguous or
+/// failed. Cells of zero stock or zero share are not needed.
+pub(crate) fn fleet_rates(spec: &FleetSpec, from: &Path, ta_dir: &Path) -> Result<Rates, FleetError> {
+    let month_axis = spec.months.axis();
+    let real = SweepCells::read(
+        from,
+        &[
+            "vehicle",
+            "technology_year",
+            month_axis,
+            "driver",
+            "terrain",
+            "climate",
+            "conditions",
+        ],
+    )?;
+    let ta = SweepCells::read(ta_dir, &["vehicle", "cycle", "technology_year", "conditions"])?;
+
+    let mut real_rates = Vec::with_capacity(spec.classes.len());
+    let mut ta_rates = Vec::with_capacity(spec.classes.len());
+    for class in &spec.classes {
+        let mut by_year = Vec::with_capacity(class.stock.len());
+        let mut ta_by_year = Vec::with_capacity(class.stock.len());
+        for &(year, n) in &class.stock {
+            if n == 0 {
+                by_year.push([0.0; 12]);
+                ta_by_year.push(0.0);
+                continue;
+            }
+            let year_text = num(year as f64);
+            // Months that map onto the same sweep value share its cells.
+            let mut per_value: HashMap<String, f64> = HashMap::new();
+            let mut months = [0.0; 12];
+            for (m, rate) in months.iter_mut().enumerate() {
+                let value = spec.months.value(m);
+                if let Some(&r) = per_value.get(&value) {
+                    *rate = r;
+                    continue;
+                }
+                let mut kwh_per_km = 0.0;
+                for (driver, sd) in spec.drivers.iter().filter(|d| d.1 > 0.0) {
+                    for (terrain, st) in spec.terrains.iter().filter(|t| t.1 > 0.0) {
+                        let c = real.consumption(&[
+                            ("vehicle", Some(class.vehicle.clone())),
+                            ("technology_year", Some(year_text.clone())),
+                            (month_axis, Some(value.clone())),
+                            ("driver", Some(driver.clone())),
+                            ("terrain", Some(terrain.clone())),
+                            ("climate", Some(spec.climate.clone())),
+                            ("conditions", Some("real_world".into())),
+                        ])?;
+                        kwh_per_km += sd * st * c / 100.0;
+                    }
+                }
+                per_value.insert(value, kwh_per_km);
+                *rate = kwh_per_km;
+            }
+            by_year.push(months);
+            // The bench cell by technology year where the type-approval
+            // sweep has that axis, else its one value.
+            let ta_year = ta.is_column("technology_year").then(|| year_text.clone());
+            let c = ta.consumption(&[
+                ("vehicle", Some(class.vehicle.clone())),
+                ("cycle", Some(spec.type_approval.cycle.clone())),
+                ("technology_year", ta_year),
+                ("conditions", Some("type_approval".into())),
+            ])?;
+            ta_by_year.push(c / 100.0);
+        }
+        real_rates.push(by_year);
+        ta_rates.push(ta_by_year);
+    }
+    Ok(Rates {
+        real: real_rates,
+        type_approval: ta_rates,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_name_every_parameter_a_fleet_fixes() {
+        let d = trip_defaults();
+        let get = |k: &str| d.get(k).and_then(toml_text);
+        assert_eq!(get("vehicle").as_deref(), Some("small_car"));
+        assert_eq!(get("driver").as_deref(), Some("standard"));
+        assert_eq!(get("season").as_deref(), Some("summer"));
+        assert_eq!(get("terrain").as_deref(), Some("flat"));
+        assert_eq!(get("climate").as_deref(), Some("germany"));
+        assert_eq!(get("technology_year").as_deref(), Some("2020"));
+        assert_eq!(get("conditions").as_deref(), Some("real_world"));
+        assert_eq!(get("month"), None);
+    }
+
+    #[test]
+    fn numbers_compare_as_text() {
+        assert_eq!(num(2030.0), "2030");
+        assert_eq!(toml_text(&toml::Value::Integer(2030)).unwrap(), "2030");
+        assert_eq!(toml_text(&toml::Value::Float(0.95)).unwrap(), "0.95");
+    }
+}

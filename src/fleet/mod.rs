@@ -1,0 +1,326 @@
+//! Fleet and grid-demand projection over a finished sweep.
+//!
+//! A fleet spec ([`FleetSpec`], TOML under `fleets/`) says how many vehicles
+//! of each class and technology year there are, how far they drive, how
+//! their kilometres split over driver types and terrains, which sweep
+//! season (or month) stands for each calendar month, the charging losses
+//! and when charging happens. [`run_fleet_command`] joins it with the
+//! summary of a real-world sweep and of a type-approval sweep and writes
+//! three tables under `<sweep>/fleet/<fleet>/`:
+//!
+//! - `annual.parquet`: per class and a `total` row: stock, vehicle-km,
+//!   battery- and grid-side TWh/a, consumption per 100 km, the same under
+//!   the type-approval figure, and the gap between them;
+//! - `monthly.parquet`: per class and calendar month;
+//! - `hourly.parquet`: the fleet's grid demand for every hour of the year.
+//!
+//! Energies: "battery side" is the stored energy the sweep reports
+//! (`consumption_kwh_per_100km`, MODEL.md §12); "grid side" is battery side
+//! divided by the charging efficiency (charger × battery charging). Hours
+//! are local standard time: every day has 24 hours (daylight saving is not
+//! applied), so a year has 8760 (8784) rows. Weekends are Saturday and
+//! Sunday; public holidays count as weekdays.
+//!
+//! Layers: [`spec`](FleetSpec) and the computation are pure; `cells` reads
+//! the sweep summaries with Polars (lazy Hive-partitioned scan), `write`
+//! writes the tables with the crate's arrow-rs Parquet writer
+//! ([`crate::output::write_parquet_atomic`]: temporary name, fsync, rename).
+
+mod calendar;
+mod cells;
+mod compute;
+mod spec;
+mod write;
+
+#[cfg(test)]
+mod tests;
+
+pub use calendar::{days_in_month, days_in_year, is_leap, is_weekend, weekday};
+pub use compute::{FleetTotals, HourRow, MonthRow};
+pub use spec::{
+    parse_fleet, season_names, Charging, FleetSpec, MonthMap, TypeApproval, VehicleClass,
+    SUM_TOLERANCE, TERRAINS, TYPE_APPROVAL_CYCLES,
+};
+
+use crate::output::OutputError;
+use crate::sweep::Location;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Directory under a sweep root that holds fleet projections.
+pub const FLEET_DIR: &str = "fleet";
+/// File name of the annual table.
+pub const ANNUAL_FILE: &str = "annual.parquet";
+/// File name of the monthly table.
+pub const MONTHLY_FILE: &str = "monthly.parquet";
+/// File name of the hourly table.
+pub const HOURLY_FILE: &str = "hourly.parquet";
+
+/// Why a fleet projection failed. [`FleetError::is_input_error`] tells bad
+/// input (exit code 2) from runtime failures (exit code 1).
+#[derive(Debug, thiserror::Error)]
+pub enum FleetError {
+    /// The fleet file cannot be read.
+    #[error("cannot read fleet file {}: {source}", path.display())]
+    ReadFleet {
+        /// The fleet file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// TOML syntax, a missing or unknown key, or a value of the wrong type.
+    #[error("{at}: {message}")]
+    Toml {
+        /// Where.
+        at: Location,
+        /// The TOML parser's or deserializer's message.
+        message: String,
+    },
+    /// A value out of its allowed range or set.
+    #[error("{at}: `{field}`: {message}")]
+    Spec {
+        /// Where the value is written.
+        at: Location,
+        /// The field, e.g. `charging.weekday` or `class[1].annual_km`.
+        field: String,
+        /// What is wrong and what is allowed.
+        message: String,
+    },
+    /// The sweep folder does not exist or has no summary table.
+    #[error("{}: no sweep summary here (expected {}/summary/<k=v>/…/part-*.parquet, as `evsweep run` writes it)", path.display(), path.display())]
+    NoSummary {
+        /// The sweep folder.
+        path: PathBuf,
+    },
+    /// A file in the summary tree that is not a finished Parquet part.
+    #[error("{}: not a summary part file; a leftover temporary means the sweep was interrupted (finish it with `evsweep run SPEC --resume`)", path.display())]
+    StrayFile {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The summary lacks a column the projection needs.
+    #[error("{}: the summary has no column `{column}` (written by another evsweep version?)", sweep.display())]
+    MissingColumn {
+        /// The sweep folder.
+        sweep: PathBuf,
+        /// The column.
+        column: String,
+    },
+    /// A parameter the fleet needs is the same for every cell of the sweep
+    /// (from its `[base]` or the default), and not the value needed.
+    #[error("{}: every cell has {field} = {sweep_value} ({origin}), but the fleet needs {field} = {needed}", sweep.display())]
+    SweepMismatch {
+        /// The sweep folder.
+        sweep: PathBuf,
+        /// The parameter.
+        field: String,
+        /// Its value in the sweep (`?` when the sweep does not say).
+        sweep_value: String,
+        /// Where that value comes from (`its [base]` or `the default`).
+        origin: &'static str,
+        /// The value the fleet needs.
+        needed: String,
+    },
+    /// The sweep has no cell for a combination the fleet needs.
+    #[error("{}: the sweep has no cell {combination}, which the fleet needs (add it to the sweep or drop it from the fleet)", sweep.display())]
+    MissingCell {
+        /// The sweep folder.
+        sweep: PathBuf,
+        /// The combination, `vehicle=small_truck, technology_year=2030, …`.
+        combination: String,
+    },
+    /// The cell the fleet needs failed in the sweep.
+    #[error("{}: cell {cell_id} ({combination}) failed in the sweep, and the fleet needs it: {error}", sweep.display())]
+    FailedCell {
+        /// The sweep folder.
+        sweep: PathBuf,
+        /// The combination.
+        combination: String,
+        /// The cell's id.
+        cell_id: String,
+        /// The cell's error message.
+        error: String,
+    },
+    /// More than one cell matches a combination: the sweep varies other
+    /// parameters too, and the fleet cannot choose.
+    #[error("{}: {count} cells match {combination}; the sweep also varies {}, which the fleet does not fix (give the fleet a sweep with one cell per combination)", sweep.display(), .other_axes.join(", "))]
+    AmbiguousCell {
+        /// The sweep folder.
+        sweep: PathBuf,
+        /// The combination.
+        combination: String,
+        /// Matching cells.
+        count: usize,
+        /// The sweep's other axis columns.
+        other_axes: Vec<String>,
+    },
+    /// Polars failed to scan or read the summary.
+    #[error("{}: reading the summary: {source}", sweep.display())]
+    Polars {
+        /// The sweep folder.
+        sweep: PathBuf,
+        /// The Polars error.
+        source: polars::error::PolarsError,
+    },
+    /// Reading a sweep's manifest or writing a table failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// Building an output batch failed.
+    #[error("building the {table} table: {source}")]
+    Arrow {
+        /// The table.
+        table: &'static str,
+        /// The Arrow error.
+        source: arrow_schema::ArrowError,
+    },
+}
+
+impl FleetError {
+    /// Whether this is bad input (the fleet file, or a sweep that does not
+    /// fit the fleet): exit code 2. Otherwise a runtime failure: exit code 1.
+    pub fn is_input_error(&self) -> bool {
+        match self {
+            FleetError::ReadFleet { .. }
+            | FleetError::Toml { .. }
+            | FleetError::Spec { .. }
+            | FleetError::NoSummary { .. }
+            | FleetError::StrayFile { .. }
+            | FleetError::MissingColumn { .. }
+            | FleetError::SweepMismatch { .. }
+            | FleetError::MissingCell { .. }
+            | FleetError::FailedCell { .. }
+            | FleetError::AmbiguousCell { .. } => true,
+            FleetError::Polars { .. } | FleetError::Output(_) | FleetError::Arrow { .. } => false,
+        }
+    }
+}
+
+/// What a projection produced, for printing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FleetReport {
+    /// The fleet's name.
+    pub fleet: String,
+    /// The projection year.
+    pub year: i32,
+    /// The real-world sweep folder read.
+    pub sweep: PathBuf,
+    /// The type-approval sweep folder read.
+    pub type_approval_sweep: PathBuf,
+    /// The folder the tables were written to.
+    pub out_dir: PathBuf,
+    /// Per class, in the fleet's order.
+    pub classes: Vec<FleetTotals>,
+    /// The whole fleet.
+    pub total: FleetTotals,
+    /// Hours in the year (rows of `hourly.parquet`).
+    pub hours: usize,
+    /// Highest hourly grid demand, MW.
+    pub peak_grid_mw: f64,
+    /// Hour of the year (0-based) of the peak.
+    pub peak_hour_of_year: u32,
+    /// Mean grid demand over the year, MW.
+    pub mean_grid_mw: f64,
+}
+
+impl fmt::Display for FleetReport {
+    /// A few lines for people: the totals and one line per class.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "fleet {} ({}), from {}",
+            self.fleet,
+            self.year,
+            self.sweep.display()
+        )?;
+        writeln!(
+            f,
+            "{:<16} {:>12} {:>9} {:>9} {:>10} {:>10} {:>7}",
+            "class", "stock", "battery", "grid", "real", "type-appr.", "gap"
+        )?;
+        writeln!(
+            f,
+            "{:<16} {:>12} {:>9} {:>9} {:>10} {:>10} {:>7}",
+            "", "", "TWh/a", "TWh/a", "kWh/100km", "kWh/100km", ""
+        )?;
+        for c in self.classes.iter().chain(std::iter::once(&self.total)) {
+            writeln!(
+                f,
+                "{:<16} {:>12} {:>9.3} {:>9.3} {:>10.2} {:>10.2} {:>6.1}%",
+                c.class,
+                c.stock,
+                c.battery_twh,
+                c.grid_twh,
+                c.consumption_kwh_per_100km,
+                c.type_approval_kwh_per_100km,
+                100.0 * c.gap_frac
+            )?;
+        }
+        write!(
+            f,
+            "grid demand: mean {:.0} MW, peak {:.0} MW at hour {} of {}; tables in {}",
+            self.mean_grid_mw,
+            self.peak_grid_mw,
+            self.peak_hour_of_year,
+            self.hours,
+            self.out_dir.display()
+        )
+    }
+}
+
+/// Loads a fleet spec file and validates it.
+pub fn load_fleet(path: &Path) -> Result<FleetSpec, FleetError> {
+    let text = std::fs::read_to_string(path).map_err(|source| FleetError::ReadFleet {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_fleet(&text, &path.display().to_string())
+}
+
+/// The type-approval sweep folder the fleet names: relative to the folder
+/// holding the real-world sweep `from` (normally `output/`), or absolute.
+pub fn type_approval_dir(spec: &FleetSpec, from: &Path) -> PathBuf {
+    from.parent()
+        .unwrap_or_else(|| Path::new(""))
+        .join(&spec.type_approval.sweep)
+}
+
+/// `evsweep fleet FLEET --from output/<sweep> [--out DIR]`: projects the
+/// fleet `fleet_path` over the sweep in `from` (and the type-approval sweep
+/// it names, beside `from`) and writes `annual.parquet`, `monthly.parquet`
+/// and `hourly.parquet` to `out` or `<from>/fleet/<fleet name>/`. Nothing is
+/// written unless every cell the fleet needs is there and ok.
+pub fn run_fleet_command(
+    fleet_path: &Path,
+    from: &Path,
+    out: Option<&Path>,
+) -> Result<FleetReport, FleetError> {
+    let spec = load_fleet(fleet_path)?;
+    let ta_dir = type_approval_dir(&spec, from);
+    let rates = cells::fleet_rates(&spec, from, &ta_dir)?;
+    let projection = compute::project(&spec, &rates);
+    let out_dir = match out {
+        Some(o) => o.to_path_buf(),
+        None => from.join(FLEET_DIR).join(&spec.name),
+    };
+    write::write_tables(&out_dir, &spec, &projection)?;
+    let (peak_hour_of_year, peak_grid_mw) = projection.peak();
+    let hours = projection.hourly.len();
+    let mean_grid_mw = if hours == 0 {
+        0.0
+    } else {
+        projection.total.grid_twh * 1e6 / hours as f64
+    };
+    Ok(FleetReport {
+        fleet: spec.name.clone(),
+        year: spec.year,
+        sweep: from.to_path_buf(),
+        type_approval_sweep: ta_dir,
+        out_dir,
+        classes: projection.classes,
+        total: projection.total,
+        hours,
+        peak_grid_mw,
+        peak_hour_of_year,
+        mean_grid_mw,
+    })
+}

@@ -1,0 +1,163 @@
+//! The three fleet tables as Arrow batches (pure) and their Parquet files
+//! (IO, through [`crate::output::write_parquet_atomic`]).
+
+use super::compute::{FleetTotals, HourRow, MonthRow, Projection};
+use super::spec::FleetSpec;
+use super::{FleetError, ANNUAL_FILE, HOURLY_FILE, MONTHLY_FILE};
+use crate::output::{write_parquet_atomic, writer_properties_for, Compression};
+use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
+use arrow_schema::{Field, Schema};
+use std::path::Path;
+use std::sync::Arc;
+
+fn batch(table: &'static str, cols: Vec<(&str, ArrayRef)>) -> Result<RecordBatch, FleetError> {
+    let fields: Vec<Field> = cols
+        .iter()
+        .map(|(n, a)| Field::new(*n, a.data_type().clone(), a.null_count() > 0))
+        .collect();
+    RecordBatch::try_new(
+        Arc::new(Schema::new(fields)),
+        cols.into_iter().map(|c| c.1).collect(),
+    )
+    .map_err(|source| FleetError::Arrow { table, source })
+}
+
+fn f64s<T>(rows: &[T], f: impl Fn(&T) -> f64) -> ArrayRef {
+    Arc::new(Float64Array::from_iter_values(rows.iter().map(f)))
+}
+
+fn u32s<T>(rows: &[T], f: impl Fn(&T) -> u32) -> ArrayRef {
+    Arc::new(UInt32Array::from_iter_values(rows.iter().map(f)))
+}
+
+/// `annual.parquet`: one row per class, then the `total` row. Columns:
+/// `class`, `vehicle` (null for the total), `stock`, `annual_km_per_vehicle`
+/// (stock-weighted mean for the total), `vehicle_km`, `battery_twh`,
+/// `grid_twh`, `consumption_kwh_per_100km`, `grid_kwh_per_100km`,
+/// `type_approval_kwh_per_100km`, `type_approval_battery_twh`, `gap_frac`,
+/// `charging_efficiency_frac`.
+pub(crate) fn annual_batch(spec: &FleetSpec, p: &Projection) -> Result<RecordBatch, FleetError> {
+    let rows: Vec<&FleetTotals> = p.classes.iter().chain(std::iter::once(&p.total)).collect();
+    let eta = spec.charging.efficiency_frac;
+    batch(
+        "annual",
+        vec![
+            (
+                "class",
+                Arc::new(StringArray::from_iter_values(
+                    rows.iter().map(|r| r.class.as_str()),
+                )),
+            ),
+            (
+                "vehicle",
+                Arc::new(rows.iter().map(|r| r.vehicle.as_deref()).collect::<StringArray>()),
+            ),
+            (
+                "stock",
+                Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.stock))),
+            ),
+            (
+                "annual_km_per_vehicle",
+                f64s(&rows, |r| r.vehicle_km / r.stock as f64),
+            ),
+            ("vehicle_km", f64s(&rows, |r| r.vehicle_km)),
+            ("battery_twh", f64s(&rows, |r| r.battery_twh)),
+            ("grid_twh", f64s(&rows, |r| r.grid_twh)),
+            (
+                "consumption_kwh_per_100km",
+                f64s(&rows, |r| r.consumption_kwh_per_100km),
+            ),
+            ("grid_kwh_per_100km", f64s(&rows, |r| r.grid_kwh_per_100km)),
+            (
+                "type_approval_kwh_per_100km",
+                f64s(&rows, |r| r.type_approval_kwh_per_100km),
+            ),
+            (
+                "type_approval_battery_twh",
+                f64s(&rows, |r| r.type_approval_battery_twh),
+            ),
+            ("gap_frac", f64s(&rows, |r| r.gap_frac)),
+            ("charging_efficiency_frac", f64s(&rows, |_| eta)),
+        ],
+    )
+}
+
+/// `monthly.parquet`: one row per class and calendar month (class-major).
+/// Columns: `class`, `vehicle`, `month` (1–12), `days`, `sweep_value` (the
+/// season or month the month maps onto), `vehicle_km`, `battery_gwh`,
+/// `grid_gwh`, `consumption_kwh_per_100km`.
+pub(crate) fn monthly_batch(rows: &[MonthRow]) -> Result<RecordBatch, FleetError> {
+    let strings = |f: fn(&MonthRow) -> &str| -> ArrayRef {
+        Arc::new(StringArray::from_iter_values(rows.iter().map(f)))
+    };
+    batch(
+        "monthly",
+        vec![
+            ("class", strings(|r| r.class.as_str())),
+            ("vehicle", strings(|r| r.vehicle.as_str())),
+            ("month", u32s(rows, |r| r.month)),
+            ("days", u32s(rows, |r| r.days)),
+            ("sweep_value", strings(|r| r.sweep_value.as_str())),
+            ("vehicle_km", f64s(rows, |r| r.vehicle_km)),
+            ("battery_gwh", f64s(rows, |r| r.battery_gwh)),
+            ("grid_gwh", f64s(rows, |r| r.grid_gwh)),
+            (
+                "consumption_kwh_per_100km",
+                f64s(rows, |r| r.consumption_kwh_per_100km),
+            ),
+        ],
+    )
+}
+
+/// `hourly.parquet`: one row per hour of the year. Columns: `hour_of_year`
+/// (0-based), `month` (1–12), `day_of_year` (1-based), `weekday` (0 =
+/// Monday … 6 = Sunday), `hour` (0–23, local standard time),
+/// `grid_demand_mw`.
+pub(crate) fn hourly_batch(rows: &[HourRow]) -> Result<RecordBatch, FleetError> {
+    batch(
+        "hourly",
+        vec![
+            ("hour_of_year", u32s(rows, |r| r.hour_of_year)),
+            ("month", u32s(rows, |r| r.month)),
+            ("day_of_year", u32s(rows, |r| r.day_of_year)),
+            ("weekday", u32s(rows, |r| r.weekday)),
+            ("hour", u32s(rows, |r| r.hour)),
+            ("grid_demand_mw", f64s(rows, |r| r.grid_demand_mw)),
+        ],
+    )
+}
+
+/// Writes the three tables into `dir` (created), each atomically.
+pub(crate) fn write_tables(dir: &Path, spec: &FleetSpec, p: &Projection) -> Result<(), FleetError> {
+    let batches = [
+        (ANNUAL_FILE, annual_batch(spec, p)?),
+        (MONTHLY_FILE, monthly_batch(&p.monthly)?),
+        (HOURLY_FILE, hourly_batch(&p.hourly)?),
+    ];
+    for (name, b) in &batches {
+        let props = writer_properties_for(&b.schema(), Compression::Zstd);
+        write_parquet_atomic(dir, name, b, props)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use arrow_schema::DataType;
+
+    #[test]
+    fn nullable_only_where_null() {
+        let b = batch(
+            "t",
+            vec![
+                ("a", Arc::new(StringArray::from(vec![Some("x"), None])) as ArrayRef),
+                ("b", Arc::new(UInt32Array::from(vec![1, 2]))),
+            ],
+        )
+        .unwrap();
+        assert!(b.schema().field(0).is_nullable());
+        assert!(!b.schema().field(1).is_nullable());
+        assert_eq!(b.schema().field(1).data_type(), &DataType::UInt32);
+    }
+}
