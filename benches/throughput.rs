@@ -15,8 +15,16 @@ fn main() {
 }
 
 fn trip(vehicle: &str, driver: Driver, heating: HeatingStrategy) -> ResolvedTrip {
-    let c = TripConfig { vehicle: vehicle.into(), driver, season: Season::Winter, terrain: TerrainKind::Flat, heating, ..TripConfig::default() };
-    c.resolve(Path::new(env!("CARGO_MANIFEST_DIR")), None).expect("bench trip resolves")
+    let c = TripConfig {
+        vehicle: vehicle.into(),
+        driver,
+        season: Season::Winter,
+        terrain: TerrainKind::Flat,
+        heating,
+        ..TripConfig::default()
+    };
+    c.resolve(Path::new(env!("CARGO_MANIFEST_DIR")), None)
+        .expect("bench trip resolves")
 }
 
 const DRIVERS: [Driver; 3] = [Driver::Passive, Driver::Standard, Driver::Aggressive];
@@ -24,13 +32,25 @@ const DRIVERS: [Driver; 3] = [Driver::Passive, Driver::Standard, Driver::Aggress
 /// One trip, fixed heating strategy (preheat).
 #[divan::bench(args = DRIVERS, consts = [false, true])]
 fn trip_fixed_heating<const TRUCK: bool>(bencher: Bencher, driver: Driver) {
-    let t = trip(if TRUCK { "small_truck" } else { "small_car" }, driver, HeatingStrategy::Preheat);
-    bencher.counter(ItemsCount::new(t.route.steps())).bench(|| run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord));
+    let t = trip(
+        if TRUCK { "small_truck" } else { "small_car" },
+        driver,
+        HeatingStrategy::Preheat,
+    );
+    bencher
+        .counter(ItemsCount::new(t.route.steps()))
+        .bench(|| run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord));
 }
 
 /// One trip, heating = auto (two candidates).
 #[divan::bench(args = DRIVERS, consts = [false, true])]
 fn trip_auto_heating<const TRUCK: bool>(bencher: Bencher, driver: Driver) {
-    let t = trip(if TRUCK { "small_truck" } else { "small_car" }, driver, HeatingStrategy::Auto);
-    bencher.counter(ItemsCount::new(t.route.steps())).bench(|| run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord));
+    let t = trip(
+        if TRUCK { "small_truck" } else { "small_car" },
+        driver,
+        HeatingStrategy::Auto,
+    );
+    bencher
+        .counter(ItemsCount::new(t.route.steps()))
+        .bench(|| run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord));
 }

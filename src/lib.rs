@@ -7,5 +7,6 @@ pub mod cycles;
 pub mod model;
 pub mod output;
 pub mod rng;
+pub mod run;
 pub mod sim;
 pub mod sweep;

@@ -2,5 +2,6 @@
 
 mod common;
 mod model_reference;
+mod sweep_cli;
 mod trip_cli;
 mod trip_invariants;

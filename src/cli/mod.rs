@@ -2,6 +2,7 @@
 //! stays thin. Raw arguments are parsed first, turned into checked
 //! configuration, and nothing runs until that has fully succeeded.
 
+mod sweep;
 mod trip;
 
 use clap::{Parser, Subcommand};
@@ -68,6 +69,10 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run a sweep spec into Hive-partitioned Parquet.
+    Run(Box<sweep::RunArgs>),
+    /// Show a sweep's axes, grid size and first cells without simulating.
+    Expand(sweep::ExpandArgs),
     /// Print a vehicle preset as TOML (copy it, edit it, pass it with --vehicle-file).
     Vehicle {
         /// Preset name: small_car or small_truck.
@@ -97,6 +102,8 @@ pub fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Trip(args) => trip::run(*args),
+        Command::Run(args) => sweep::run(*args),
+        Command::Expand(args) => sweep::expand(args),
         Command::Cycles { json } => trip::cycles(json),
         Command::Vehicle { name } => match crate::model::vehicle::preset_text(&name) {
             Some(t) => {

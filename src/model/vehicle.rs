@@ -248,7 +248,10 @@ impl VehicleSpec {
                 ),
             ));
         }
-        if m.technology_years.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) {
+        if m.technology_years
+            .windows(2)
+            .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        {
             return Err(ParamError::new(
                 "mass.technology_years",
                 format!("{:?}", m.technology_years),

@@ -1,0 +1,164 @@
+//! `evsweep run` and `evsweep expand`.
+
+use super::CliError;
+use crate::run::{self, Progress, RunOptions};
+use crate::sweep::{expand_report, load_spec, parse_shard, Plan};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// Arguments of `evsweep run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The sweep spec (TOML).
+    spec: PathBuf,
+    /// Output root; the sweep goes to OUT/<name>/.
+    #[arg(long, default_value = "output")]
+    out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Run shard k of n (0 <= k < n): a disjoint part of the grid.
+    #[arg(long, default_value = "0/1")]
+    shard: String,
+    /// Finish an interrupted run of the same spec.
+    #[arg(long)]
+    resume: bool,
+    /// Replace an existing output of a different spec.
+    #[arg(long)]
+    force: bool,
+    /// No progress output.
+    #[arg(long, short)]
+    quiet: bool,
+    /// Print where the time went (validation, expansion, simulation, encoding, IO).
+    #[arg(long)]
+    timings: bool,
+    /// Refuse grids larger than this.
+    #[arg(long, default_value_t = 10_000_000)]
+    max_cells: u64,
+    /// Cells per output chunk (default 4096 summary-only, 32 with time series).
+    #[arg(long)]
+    chunk_cells: Option<u64>,
+}
+
+/// Arguments of `evsweep expand`.
+#[derive(Debug, Args)]
+pub struct ExpandArgs {
+    /// The sweep spec (TOML).
+    spec: PathBuf,
+    /// How many cells to list.
+    #[arg(long, default_value_t = 10)]
+    first: usize,
+    /// Refuse grids larger than this.
+    #[arg(long, default_value_t = 10_000_000)]
+    max_cells: u64,
+}
+
+/// Loads and validates a spec file: nothing runs on a bad spec.
+pub fn load(path: &Path, max_cells: u64) -> Result<Plan, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::input(format!("cannot read sweep spec {}: {e}", path.display())))?;
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    // Relative paths in a spec are taken from the working directory, like the
+    // command line's own paths, so `evsweep run sweeps/x.toml` finds `cycles/…`.
+    let base_dir = if base.as_os_str().is_empty() || Path::new("cycles").exists() {
+        PathBuf::from(".")
+    } else {
+        base
+    };
+    load_spec(&text, &path.display().to_string(), &base_dir, max_cells).map_err(CliError::input)
+}
+
+/// Runs `evsweep expand`.
+pub fn expand(args: ExpandArgs) -> Result<(), CliError> {
+    let plan = load(&args.spec, args.max_cells)?;
+    print!("{}", expand_report(&plan, args.first));
+    Ok(())
+}
+
+/// Runs `evsweep run`.
+pub fn run(args: RunArgs) -> Result<(), CliError> {
+    let t0 = Instant::now();
+    let (k, n) = parse_shard(&args.shard).map_err(CliError::input)?;
+    if args.threads == Some(0) {
+        return Err(CliError::input("--threads must be at least 1"));
+    }
+    let plan = load(&args.spec, args.max_cells)?;
+    let validate = t0.elapsed();
+    let opts = RunOptions {
+        out: args.out.clone(),
+        threads: args.threads,
+        shard: (k, n),
+        resume: args.resume,
+        force: args.force,
+        chunk_cells: args.chunk_cells,
+    };
+    let shard_cells = plan.grid.shard(k, n).count() as u64;
+    let bar = if args.quiet || !std::io::stderr().is_terminal() {
+        None
+    } else {
+        let b = ProgressBar::with_draw_target(Some(shard_cells), ProgressDrawTarget::stderr());
+        b.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} cells  {per_sec}  ETA {eta}  {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        Some(b)
+    };
+    let last_line = Mutex::new(Instant::now());
+    let quiet = args.quiet;
+    let progress = |p: Progress| {
+        if let Some(b) = &bar {
+            b.set_position(p.done);
+            if p.failed > 0 {
+                b.set_message(format!("{} failed", p.failed));
+            }
+        } else if !quiet {
+            // Plain periodic lines when not on a terminal.
+            let mut last = last_line.lock().unwrap_or_else(|e| e.into_inner());
+            if last.elapsed() >= Duration::from_secs(5) || p.done == p.total {
+                *last = Instant::now();
+                let rate = p.done as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+                eprintln!(
+                    "evsweep: {}/{} cells ({} failed), {:.0} cells/s",
+                    p.done, p.total, p.failed, rate
+                );
+            }
+        }
+    };
+    let report = run::run(&plan, &opts, &progress).map_err(|e| {
+        if e.is_input_error() {
+            CliError::input(e)
+        } else {
+            CliError::runtime(super::chain(&e))
+        }
+    })?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    if !args.quiet {
+        eprintln!(
+            "evsweep: {} → {} ({} cells, {} simulated, {} failed, {} time-series rows, {:.1} MB) in {:.2} s",
+            plan.spec.name,
+            report.root.display(),
+            report.cells,
+            report.simulated,
+            report.failed,
+            report.timeseries_rows,
+            report.bytes as f64 / 1e6,
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    if args.timings {
+        eprint!("{}", run::timings_table(&report.timings, validate));
+    }
+    if report.failed > 0 {
+        return Err(CliError::runtime(format!(
+            "{} of {} cells failed; their errors are in the summary's `error` column",
+            report.failed, report.cells
+        )));
+    }
+    Ok(())
+}

@@ -1,0 +1,463 @@
+//! `evsweep run` and `expand` end to end: the paper sweep read back, and
+//! determinism across threads, shards and crashes.
+
+use crate::common::{evsweep, root};
+use arrow_array::{cast::AsArray, Array, RecordBatch};
+use arrow_schema::DataType;
+use evsweep::output::read_table;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// One column value as text (exact: floats by their bits' shortest repr).
+fn cell_text(col: &dyn Array, i: usize) -> String {
+    if col.is_null(i) {
+        return "null".into();
+    }
+    match col.data_type() {
+        DataType::Float64 => format!(
+            "{:?}",
+            col.as_primitive::<arrow_array::types::Float64Type>()
+                .value(i)
+        ),
+        DataType::Float32 => format!(
+            "{:?}",
+            col.as_primitive::<arrow_array::types::Float32Type>()
+                .value(i)
+        ),
+        DataType::UInt64 => col
+            .as_primitive::<arrow_array::types::UInt64Type>()
+            .value(i)
+            .to_string(),
+        DataType::UInt32 => col
+            .as_primitive::<arrow_array::types::UInt32Type>()
+            .value(i)
+            .to_string(),
+        DataType::Int64 => col
+            .as_primitive::<arrow_array::types::Int64Type>()
+            .value(i)
+            .to_string(),
+        DataType::Boolean => col.as_boolean().value(i).to_string(),
+        DataType::Utf8 => col.as_string::<i32>().value(i).to_string(),
+        DataType::Dictionary(_, _) => {
+            let d = col.as_dictionary::<arrow_array::types::Int32Type>();
+            let k = d.keys().value(i) as usize;
+            d.values().as_string::<i32>().value(k).to_string()
+        }
+        other => panic!("unexpected column type {other:?}"),
+    }
+}
+
+/// A table as rows keyed by cell id (and step), each row `column=value` sorted by column.
+pub fn rows(root: &Path, table: &str) -> BTreeMap<String, Vec<String>> {
+    let mut out = BTreeMap::new();
+    for b in read_table(root, table).unwrap() {
+        add_rows(&b, &mut out);
+    }
+    out
+}
+
+fn add_rows(b: &RecordBatch, out: &mut BTreeMap<String, Vec<String>>) {
+    let schema = b.schema();
+    let id = schema.index_of("cell_id").unwrap();
+    let step = schema.index_of("step").ok();
+    for i in 0..b.num_rows() {
+        let mut key = cell_text(b.column(id).as_ref(), i);
+        if let Some(s) = step {
+            key = format!("{key}/{:08}", cell_text(b.column(s).as_ref(), i));
+        }
+        let mut row: Vec<String> = schema
+            .fields()
+            .iter()
+            .enumerate()
+            .map(|(c, f)| format!("{}={}", f.name(), cell_text(b.column(c).as_ref(), i)))
+            .collect();
+        row.sort();
+        assert!(
+            out.insert(key.clone(), row).is_none(),
+            "duplicate row {key}"
+        );
+    }
+}
+
+fn run_ok(dir: &Path, args: &[&str]) {
+    let out = evsweep(dir, args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn paper_sweep_reads_back_with_units_and_partitions() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let spec = root().join("sweeps/paper-2021.toml");
+    run_ok(
+        &root(),
+        &[
+            "run",
+            spec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    let sweep = out.join("paper-2021");
+    let summary = read_table(&sweep, "summary").unwrap();
+    let n: usize = summary.iter().map(|b| b.num_rows()).sum();
+    assert_eq!(n, 36);
+    // Time-series rows = the sum of the trips' steps.
+    let mut steps = 0u64;
+    for b in &summary {
+        let s = b
+            .column(b.schema().index_of("steps").unwrap())
+            .as_primitive::<arrow_array::types::UInt64Type>()
+            .clone();
+        steps += s.values().iter().sum::<u64>();
+        let st = b.schema().index_of("cell_status").unwrap();
+        for i in 0..b.num_rows() {
+            assert_eq!(cell_text(b.column(st).as_ref(), i), "ok");
+        }
+    }
+    let ts: usize = read_table(&sweep, "timeseries")
+        .unwrap()
+        .iter()
+        .map(|b| b.num_rows())
+        .sum();
+    assert_eq!(ts as u64, steps);
+    // 2 × 3 × 3 × 2 trips: each driver's duration × 2 vehicles × 3 seasons × 2 terrains.
+    assert_eq!(steps, 12 * (7080 + 5400 + 6286));
+    // Partition directories as specified: vehicle=…/season=….
+    for v in ["small_car", "small_truck"] {
+        for s in ["summer", "transition", "winter"] {
+            for table in ["summary", "timeseries"] {
+                let d = sweep
+                    .join(table)
+                    .join(format!("vehicle={v}"))
+                    .join(format!("season={s}"));
+                assert!(d.is_dir(), "{}", d.display());
+            }
+        }
+    }
+    // Schema with units.
+    let schema = summary[0].schema();
+    for name in [
+        "battery_energy_kwh",
+        "consumption_kwh_per_100km",
+        "range_km",
+        "distance_km",
+        "mean_ambient_c",
+        "driver",
+        "terrain",
+        "vehicle",
+        "season",
+    ] {
+        assert!(schema.index_of(name).is_ok(), "{name} missing");
+    }
+    let tsb = &read_table(&sweep, "timeseries").unwrap()[0];
+    for name in [
+        "speed_kmh",
+        "battery_kw",
+        "soc",
+        "time_s",
+        "f_air_n",
+        "tire_c",
+    ] {
+        assert!(tsb.schema().index_of(name).is_ok(), "{name} missing");
+    }
+    assert_eq!(
+        tsb.schema()
+            .field_with_name("speed_kmh")
+            .unwrap()
+            .data_type(),
+        &DataType::Float32
+    );
+    // The design matrix has one row per cell and every axis.
+    let cells = rows(&sweep, "cells");
+    assert_eq!(cells.len(), 36);
+    assert!(cells
+        .values()
+        .next()
+        .unwrap()
+        .iter()
+        .any(|c| c.starts_with("variant=")));
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(sweep.join("manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(manifest["cell_count"], 36);
+    assert_eq!(manifest["shards"]["0/1"]["status"], "complete");
+    assert_eq!(manifest["shards"]["0/1"]["cells_done"], 36);
+}
+
+#[test]
+fn results_do_not_depend_on_threads_or_shards() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = root().join("tests/data/small-sweep.toml");
+    let spec = spec.to_str().unwrap();
+    let o = |name: &str| dir.path().join(name).display().to_string();
+    run_ok(
+        &root(),
+        &[
+            "run",
+            spec,
+            "--out",
+            &o("t1"),
+            "--threads",
+            "1",
+            "--quiet",
+            "--chunk-cells",
+            "5",
+        ],
+    );
+    run_ok(
+        &root(),
+        &[
+            "run",
+            spec,
+            "--out",
+            &o("t2"),
+            "--threads",
+            "2",
+            "--quiet",
+            "--chunk-cells",
+            "5",
+        ],
+    );
+    for k in 0..3 {
+        run_ok(
+            &root(),
+            &[
+                "run",
+                spec,
+                "--out",
+                &o("sh"),
+                "--shard",
+                &format!("{k}/3"),
+                "--quiet",
+                "--chunk-cells",
+                "5",
+            ],
+        );
+    }
+    for table in ["summary", "timeseries", "cells"] {
+        let a = rows(&dir.path().join("t1/small"), table);
+        let b = rows(&dir.path().join("t2/small"), table);
+        let c = rows(&dir.path().join("sh/small"), table);
+        assert!(!a.is_empty());
+        assert_eq!(a, b, "{table}: 1 vs 2 threads");
+        assert_eq!(a, c, "{table}: single run vs union of 3 shards");
+    }
+    assert_eq!(rows(&dir.path().join("t1/small"), "summary").len(), 48);
+    // Each shard keeps its own manifest.
+    for k in 0..3 {
+        assert!(dir
+            .path()
+            .join(format!("sh/small/manifest.{k}of3.json"))
+            .exists());
+    }
+}
+
+#[test]
+fn killed_run_resumes_to_the_same_dataset() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = root().join("tests/data/small-sweep.toml");
+    let spec = spec.to_str().unwrap();
+    let full = dir.path().join("full");
+    run_ok(
+        &root(),
+        &[
+            "run",
+            spec,
+            "--out",
+            full.to_str().unwrap(),
+            "--quiet",
+            "--chunk-cells",
+            "2",
+        ],
+    );
+
+    let crash = dir.path().join("crash");
+    let manifest = crash.join("small/manifest.json");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_evsweep"))
+        .args([
+            "run",
+            spec,
+            "--out",
+            crash.to_str().unwrap(),
+            "--quiet",
+            "--chunk-cells",
+            "2",
+            "--threads",
+            "1",
+        ])
+        .current_dir(root())
+        .spawn()
+        .unwrap();
+    // Kill it once a few chunks are recorded (or at once if it is very fast).
+    let t0 = std::time::Instant::now();
+    loop {
+        let done = std::fs::read_to_string(&manifest)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|m| {
+                m["shards"]["0/1"]["chunks_done"]
+                    .as_array()
+                    .map(|a| a.len())
+            })
+            .unwrap_or(0);
+        if done >= 3
+            || t0.elapsed() > std::time::Duration::from_secs(60)
+            || child.try_wait().unwrap().is_some()
+        {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let _ = child.kill(); // SIGKILL on Unix
+    let _ = child.wait();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&manifest).unwrap()).unwrap();
+    let interrupted = m["shards"]["0/1"]["status"] != "complete";
+    // Without --resume over a different spec the run is refused; with it the sweep completes.
+    run_ok(
+        &root(),
+        &[
+            "run",
+            spec,
+            "--out",
+            crash.to_str().unwrap(),
+            "--quiet",
+            "--resume",
+        ],
+    );
+    for table in ["summary", "timeseries", "cells"] {
+        assert_eq!(
+            rows(&full.join("small"), table),
+            rows(&crash.join("small"), table),
+            "{table} after resume"
+        );
+    }
+    // No temporary file survives.
+    let mut stack = vec![crash.clone()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            if e.path().is_dir() {
+                stack.push(e.path());
+            } else {
+                assert!(
+                    !e.file_name().to_string_lossy().contains(".tmp-"),
+                    "{}",
+                    e.path().display()
+                );
+            }
+        }
+    }
+    assert!(
+        interrupted,
+        "the run finished before it could be killed; the test did not exercise a crash"
+    );
+}
+
+#[test]
+fn bad_specs_exit_2_naming_the_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir_all(d.join("cycles")).unwrap();
+    let ok =
+        "name = \"t\"\n[axes]\nvehicle = [\"small_car\", \"small_truck\"]\nseason = [\"summer\"]\n";
+    let cases: Vec<(&str, String, &str)> = vec![
+        ("syntax", "name = \"t\"\n[axes\nvehicle = 1\n".into(), "syntax.toml:2"),
+        ("unknown-axis", format!("{ok}colour = [\"red\"]\n"), "colour"),
+        ("unknown-path", format!("{ok}\"vehicle.motor.max_eficiency\" = [0.9]\n"), "vehicle.motor.max_efficiency"),
+        ("wrong-type", format!("{ok}driver = [3]\n"), "driver"),
+        ("empty-axis", format!("{ok}driver = []\n"), "empty"),
+        ("step-zero", format!("{ok}\"vehicle.battery.capacity_kwh\" = {{ from = 40, to = 100, step = 0 }}\n"), "step"),
+        ("step-sign", format!("{ok}\"vehicle.battery.capacity_kwh\" = {{ from = 40, to = 100, step = -10 }}\n"), "sign"),
+        ("zip", format!("{ok}[[zip]]\n\"vehicle.mass.payload_kg\" = [0, 100]\n\"vehicle.battery.capacity_kwh\" = [40, 60, 80]\n"), "unequal"),
+        ("partition", format!("{ok}[output]\npartition_by = [\"climate\"]\n"), "climate"),
+        ("range-value", format!("{ok}\"vehicle.battery.capacity_kwh\" = [-5.0]\n"), "capacity_kwh"),
+        ("efficiency", format!("{ok}\"vehicle.inverter.efficiency\" = [1.2]\n"), "inverter.efficiency"),
+        ("cycle-file", format!("{ok}cycle = [\"missing.csv\"]\n"), "missing.csv"),
+        ("preset", "name = \"t\"\n[axes]\nvehicle = [\"big_bus\"]\n".into(), "big_bus"),
+        ("too-many", format!("{ok}\"vehicle.mass.payload_kg\" = {{ from = 0, to = 1000, step = 1 }}\n"), "max-cells"),
+        ("duplicate", format!("{ok}[[zip]]\nseason = [\"winter\"]\nclimate = [\"madrid\"]\n"), "season"),
+        ("top-level", format!("colour = 1\n{ok}"), "colour"),
+        ("start-soc", format!("{ok}start_soc = [1.5]\n"), "start_soc"),
+    ];
+    for (name, text, needle) in &cases {
+        let path = d.join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let out = evsweep(
+            d,
+            &[
+                "run",
+                path.to_str().unwrap(),
+                "--max-cells",
+                "1000",
+                "--quiet",
+            ],
+        );
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(
+            err.contains(needle),
+            "{name}: expected '{needle}' in: {err}"
+        );
+        assert!(
+            err.contains(&format!("{name}.toml")),
+            "{name}: the message names the file: {err}"
+        );
+        // A bad spec never starts a run.
+        assert!(!d.join("output/t").exists(), "{name} created output");
+    }
+    // An existing output of another spec is refused (exit 2) unless --force.
+    let a = d.join("a.toml");
+    std::fs::write(&a, ok).unwrap();
+    let b = d.join("b.toml");
+    std::fs::write(&b, ok.replace("[\"summer\"]", "[\"winter\"]")).unwrap();
+    run_ok(d, &["run", a.to_str().unwrap(), "--quiet"]);
+    let out = evsweep(d, &["run", b.to_str().unwrap(), "--quiet"]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--force"));
+    run_ok(d, &["run", b.to_str().unwrap(), "--quiet", "--force"]);
+    let summary = rows(&d.join("output/t"), "summary");
+    assert_eq!(summary.len(), 2);
+    assert!(summary
+        .values()
+        .all(|r| r.iter().any(|c| c == "season=winter")));
+    // --resume with nothing to resume, and a bad shard.
+    let out = evsweep(
+        d,
+        &[
+            "run",
+            a.to_str().unwrap(),
+            "--out",
+            "elsewhere",
+            "--resume",
+            "--quiet",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let out = evsweep(
+        d,
+        &["run", a.to_str().unwrap(), "--shard", "3/3", "--quiet"],
+    );
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn expand_shows_the_grid_without_running() {
+    let out = evsweep(
+        &root(),
+        &["expand", "sweeps/technology.toml", "--first", "3"],
+    );
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("3,240") || text.contains("3240"), "{text}");
+}
