@@ -14,3 +14,6 @@ echo "== cargo clippy"
 cargo clippy --all-targets -- -D warnings
 echo "== cargo test"
 cargo test --all-targets
+echo "== Python: reference outputs, readers, notebooks"
+cargo build --bin evsweep
+bash scripts/python-checks.sh "$CARGO_TARGET_DIR/debug/evsweep"

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The Python half of the test command: creates a virtual environment with
+# the pinned packages of notebooks/requirements.txt, produces the reference
+# outputs, runs every tests/python/test_*.py and executes every notebook
+# headless (executed copies land in output/notebooks/).
+# Usage: scripts/python-checks.sh EVSWEEP_BINARY
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root="$(pwd)"
+bin="$(realpath "$1")"
+out="${EVSWEEP_OUTPUT:-$root/output}"
+venv="${EVSWEEP_VENV:-$root/.venv}"
+req="$root/notebooks/requirements.txt"
+
+# (Re)install only when the pinned requirements changed.
+stamp="$venv/.requirements.sha256"
+want="$(sha256sum "$req" | cut -d' ' -f1)"
+if [[ ! -x "$venv/bin/python" || "$(cat "$stamp" 2>/dev/null)" != "$want" ]]; then
+    echo "== creating $venv from $req"
+    python3 -m venv "$venv"
+    "$venv/bin/python" -m pip install --quiet --upgrade pip
+    "$venv/bin/python" -m pip install --quiet -r "$req"
+    echo "$want" > "$stamp"
+fi
+py="$venv/bin/python"
+
+echo "== reference outputs into $out"
+bash scripts/reference-outputs.sh "$bin" "$out"
+
+export EVSWEEP_BIN="$bin" EVSWEEP_OUTPUT="$out"
+for t in tests/python/test_*.py; do
+    [[ -e "$t" ]] || continue
+    echo "== $t"
+    "$py" "$t"
+done
+
+echo "== notebooks"
+"$py" scripts/run_notebooks.py --output "$out" notebooks/*.ipynb
