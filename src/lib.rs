@@ -8,5 +8,6 @@ pub mod fleet;
 pub mod model;
 pub mod output;
 pub mod rng;
+pub mod run;
 pub mod sim;
 pub mod sweep;
