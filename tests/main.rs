@@ -1,6 +1,7 @@
 //! Integration tests: one binary (see STYLE.md).
 
 mod common;
+mod fleet_cli;
 mod model_reference;
 mod sweep_cli;
 mod trip_cli;

@@ -35,9 +35,11 @@ pub fn weekday(year: i32, month: u32, day: u32) -> u32 {
     let m = month.clamp(1, 12);
     let y = if m < 3 { year - 1 } else { year };
     // rem_euclid keeps years before 1 AD in range; the result is 0 = Sunday.
-    let sunday0 =
-        (y + y.div_euclid(4) - y.div_euclid(100) + y.div_euclid(400) + T[m as usize - 1] + day as i32)
-            .rem_euclid(7);
+    let sunday0 = (y + y.div_euclid(4) - y.div_euclid(100)
+        + y.div_euclid(400)
+        + T[m as usize - 1]
+        + day as i32)
+        .rem_euclid(7);
     // 0..7 fits u32; shift to 0 = Monday.
     (sunday0 as u32 + 6) % 7
 }

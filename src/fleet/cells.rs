@@ -30,6 +30,9 @@ use std::path::{Path, PathBuf};
 const FIXED_COLUMNS: [&str; 4] = ["cell_id", "cell_index", "cell_status", "error"];
 /// The column the projection is built on.
 const CONSUMPTION: &str = "consumption_kwh_per_100km";
+/// The `conditions` of real-world and of type-approval cells.
+const REAL_WORLD: &str = "real_world";
+const TYPE_APPROVAL: &str = "type_approval";
 /// Parameters checked once for the whole sweep when they are not axes;
 /// naming them in every missing-cell message would only lengthen it.
 const QUIET: [&str; 2] = ["climate", "conditions"];
@@ -78,9 +81,11 @@ fn check_summary_files(sweep: &Path, dir: &Path) -> Result<usize, FleetError> {
             let path = entry.path();
             if entry.file_type().map_err(|e| io(&path, e))?.is_dir() {
                 stack.push(path);
-            } else if entry.file_name().to_str().is_some_and(|n| {
-                n.ends_with(".parquet") && !n.starts_with('.')
-            }) {
+            } else if entry
+                .file_name()
+                .to_str()
+                .is_some_and(|n| n.ends_with(".parquet") && !n.starts_with('.'))
+            {
                 parts += 1;
             } else {
                 return Err(FleetError::StrayFile { path });
@@ -122,9 +127,9 @@ fn trip_defaults() -> toml::Table {
     toml::Table::try_from(TripConfig::default()).unwrap_or_default()
 }
 
-/// One query entry: a parameter and the value the fleet needs (`None`:
-/// any, allowed only where the sweep has one value for it).
-pub(crate) type Query<'a> = [(&'a str, Option<String>)];
+/// A lookup: every parameter the sweep was read for, with the value the
+/// fleet needs, in the order given to [`SweepCells::read`].
+pub(crate) type Query<'a> = [(&'a str, String)];
 
 /// A sweep's summary, read for lookups by a fixed set of parameters.
 pub(crate) struct SweepCells {
@@ -137,7 +142,6 @@ pub(crate) struct SweepCells {
     other_axes: Vec<String>,
     /// Row indices by the values of `columns`.
     index: HashMap<Vec<String>, Vec<usize>>,
-    keys: Vec<Vec<String>>,
     cell_id: Vec<Option<String>>,
     status: Vec<Option<String>>,
     error: Vec<Option<String>>,
@@ -162,9 +166,8 @@ impl SweepCells {
             },
             ..Default::default()
         };
-        let mut lf =
-            LazyFrame::scan_parquet(PlRefPath::try_from_path(&dir).map_err(pl)?, args)
-                .map_err(pl)?;
+        let mut lf = LazyFrame::scan_parquet(PlRefPath::try_from_path(&dir).map_err(pl)?, args)
+            .map_err(pl)?;
         let schema = lf.collect_schema().map_err(pl)?;
         for c in ["cell_id", "cell_status", "error", CONSUMPTION] {
             if schema.get(c).is_none() {
@@ -228,12 +231,12 @@ impl SweepCells {
         for c in &columns {
             let column = df.column(c).map_err(pl)?;
             if let Ok(ca) = column.f64() {
-                for (k, v) in keys.iter_mut().zip(ca) {
+                for (k, v) in keys.iter_mut().zip(ca.iter()) {
                     k.push(v.map(num).unwrap_or_default());
                 }
             } else {
                 let ca = column.str().map_err(pl)?;
-                for (k, v) in keys.iter_mut().zip(ca) {
+                for (k, v) in keys.iter_mut().zip(ca.iter()) {
                     k.push(v.unwrap_or_default().to_string());
                 }
             }
@@ -244,7 +247,7 @@ impl SweepCells {
                 .map_err(pl)?
                 .str()
                 .map_err(pl)?
-                .into_iter()
+                .iter()
                 .map(|v| v.map(str::to_string))
                 .collect())
         };
@@ -253,11 +256,11 @@ impl SweepCells {
             .map_err(pl)?
             .f64()
             .map_err(pl)?
-            .into_iter()
+            .iter()
             .collect();
         let mut index: HashMap<Vec<String>, Vec<usize>> = HashMap::new();
-        for (i, k) in keys.iter().enumerate() {
-            index.entry(k.clone()).or_default().push(i);
+        for (i, k) in keys.into_iter().enumerate() {
+            index.entry(k).or_default().push(i);
         }
         Ok(Self {
             sweep: sweep.to_path_buf(),
@@ -265,7 +268,6 @@ impl SweepCells {
             constants,
             other_axes,
             index,
-            keys,
             cell_id: strings("cell_id")?,
             status: strings("cell_status")?,
             error: strings("error")?,
@@ -279,58 +281,45 @@ impl SweepCells {
     }
 
     /// The battery-side consumption, kWh/100 km, of the one ok cell that
-    /// matches `query` (every parameter the sweep was read for, in order).
+    /// matches `query`.
     pub(crate) fn consumption(&self, query: &Query) -> Result<f64, FleetError> {
         let combination = query
             .iter()
             .filter(|(k, _)| self.is_column(k) || !QUIET.contains(k))
-            .filter_map(|(k, v)| v.as_ref().map(|v| format!("{k}={v}")))
+            .map(|(k, v)| format!("{k}={v}"))
             .collect::<Vec<_>>()
-            .join(", ");
+            .join(" ");
+        let missing = |reason: String| FleetError::MissingCell {
+            sweep: self.sweep.clone(),
+            combination: combination.clone(),
+            reason,
+        };
+        // A parameter that is not an axis must have the needed value in
+        // every cell, or no cell matches.
         for (k, v) in query {
-            if let (Some((have, origin)), Some(v)) = (self.constants.get(*k), v) {
+            if let Some((have, origin)) = self.constants.get(*k) {
                 if have.as_ref() != Some(v) {
-                    return Err(FleetError::SweepMismatch {
-                        sweep: self.sweep.clone(),
-                        field: k.to_string(),
-                        sweep_value: have.clone().unwrap_or_else(|| "(none)".into()),
-                        origin,
-                        needed: v.clone(),
-                    });
+                    let have = have.as_deref().unwrap_or("(not set)");
+                    return Err(missing(format!(
+                        " (every cell of the sweep has {k} = {have}, {origin})"
+                    )));
                 }
             }
         }
-        let wanted: Vec<Option<&String>> = self
+        let key: Vec<String> = self
             .columns
             .iter()
             .map(|c| {
                 query
                     .iter()
                     .find(|(k, _)| k == c)
-                    .and_then(|(_, v)| v.as_ref())
+                    .map(|(_, v)| v.clone())
+                    .unwrap_or_default()
             })
             .collect();
-        let rows: Vec<usize> = if wanted.iter().all(Option::is_some) {
-            let key: Vec<String> = wanted.iter().flatten().map(|s| s.to_string()).collect();
-            self.index.get(&key).cloned().unwrap_or_default()
-        } else {
-            // A column the query leaves open: any value of it matches.
-            (0..self.keys.len())
-                .filter(|&i| {
-                    self.keys[i]
-                        .iter()
-                        .zip(&wanted)
-                        .all(|(have, w)| w.is_none_or(|w| w == have))
-                })
-                .collect()
-        };
-        let row = match rows.as_slice() {
-            [] => {
-                return Err(FleetError::MissingCell {
-                    sweep: self.sweep.clone(),
-                    combination,
-                })
-            }
+        let rows = self.index.get(&key).map(Vec::as_slice).unwrap_or_default();
+        let row = match rows {
+            [] => return Err(missing(String::new())),
             [row] => *row,
             _ => {
                 return Err(FleetError::AmbiguousCell {
@@ -368,7 +357,11 @@ impl SweepCells {
 /// real-world sweep in `from` and the type-approval sweep in `ta_dir`.
 /// Fails on the first cell the fleet needs that is missing, ambiguous or
 /// failed. Cells of zero stock or zero share are not needed.
-pub(crate) fn fleet_rates(spec: &FleetSpec, from: &Path, ta_dir: &Path) -> Result<Rates, FleetError> {
+pub(crate) fn fleet_rates(
+    spec: &FleetSpec,
+    from: &Path,
+    ta_dir: &Path,
+) -> Result<Rates, FleetError> {
     let month_axis = spec.months.axis();
     let real = SweepCells::read(
         from,
@@ -382,7 +375,10 @@ pub(crate) fn fleet_rates(spec: &FleetSpec, from: &Path, ta_dir: &Path) -> Resul
             "conditions",
         ],
     )?;
-    let ta = SweepCells::read(ta_dir, &["vehicle", "cycle", "technology_year", "conditions"])?;
+    let ta = SweepCells::read(
+        ta_dir,
+        &["vehicle", "cycle", "technology_year", "conditions"],
+    )?;
 
     let mut real_rates = Vec::with_capacity(spec.classes.len());
     let mut ta_rates = Vec::with_capacity(spec.classes.len());
@@ -409,13 +405,13 @@ pub(crate) fn fleet_rates(spec: &FleetSpec, from: &Path, ta_dir: &Path) -> Resul
                 for (driver, sd) in spec.drivers.iter().filter(|d| d.1 > 0.0) {
                     for (terrain, st) in spec.terrains.iter().filter(|t| t.1 > 0.0) {
                         let c = real.consumption(&[
-                            ("vehicle", Some(class.vehicle.clone())),
-                            ("technology_year", Some(year_text.clone())),
-                            (month_axis, Some(value.clone())),
-                            ("driver", Some(driver.clone())),
-                            ("terrain", Some(terrain.clone())),
-                            ("climate", Some(spec.climate.clone())),
-                            ("conditions", Some("real_world".into())),
+                            ("vehicle", class.vehicle.clone()),
+                            ("technology_year", year_text.clone()),
+                            (month_axis, value.clone()),
+                            ("driver", driver.clone()),
+                            ("terrain", terrain.clone()),
+                            ("climate", spec.climate.clone()),
+                            ("conditions", REAL_WORLD.into()),
                         ])?;
                         kwh_per_km += sd * st * c / 100.0;
                     }
@@ -424,14 +420,13 @@ pub(crate) fn fleet_rates(spec: &FleetSpec, from: &Path, ta_dir: &Path) -> Resul
                 *rate = kwh_per_km;
             }
             by_year.push(months);
-            // The bench cell by technology year where the type-approval
-            // sweep has that axis, else its one value.
-            let ta_year = ta.is_column("technology_year").then(|| year_text.clone());
+            // The bench cell of the same vehicle and technology year: the
+            // data-sheet figure of exactly these vehicles.
             let c = ta.consumption(&[
-                ("vehicle", Some(class.vehicle.clone())),
-                ("cycle", Some(spec.type_approval.cycle.clone())),
-                ("technology_year", ta_year),
-                ("conditions", Some("type_approval".into())),
+                ("vehicle", class.vehicle.clone()),
+                ("cycle", spec.type_approval.cycle.clone()),
+                ("technology_year", year_text.clone()),
+                ("conditions", TYPE_APPROVAL.into()),
             ])?;
             ta_by_year.push(c / 100.0);
         }

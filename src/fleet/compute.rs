@@ -60,10 +60,17 @@ pub struct FleetTotals {
     /// Battery-side energy per 100 km under the type-approval cells,
     /// stock-weighted, kWh/100 km.
     pub type_approval_kwh_per_100km: f64,
+    /// Grid-side energy per 100 km under the type-approval cells, kWh/100 km
+    /// (what a data sheet states: the test measures at the plug).
+    pub type_approval_grid_kwh_per_100km: f64,
     /// Battery-side energy the fleet would take at the type-approval
     /// figure, TWh per year.
     pub type_approval_battery_twh: f64,
-    /// (real − type approval) / type approval, per 100 km.
+    /// Grid-side energy the fleet would take at the type-approval figure,
+    /// TWh per year.
+    pub type_approval_grid_twh: f64,
+    /// (real − type approval) / type approval, per 100 km (the same on the
+    /// battery and on the grid side: one charging efficiency divides both).
     pub gap_frac: f64,
 }
 
@@ -123,15 +130,13 @@ pub(crate) struct Projection {
 impl Projection {
     /// The hour of highest demand (the first, on a tie) and its demand, MW.
     pub fn peak(&self) -> (u32, f64) {
-        self.hourly
-            .iter()
-            .fold((0, f64::NEG_INFINITY), |best, h| {
-                if h.grid_demand_mw > best.1 {
-                    (h.hour_of_year, h.grid_demand_mw)
-                } else {
-                    best
-                }
-            })
+        self.hourly.iter().fold((0, f64::NEG_INFINITY), |best, h| {
+            if h.grid_demand_mw > best.1 {
+                (h.hour_of_year, h.grid_demand_mw)
+            } else {
+                best
+            }
+        })
     }
 }
 
@@ -145,30 +150,43 @@ fn ratio(a: f64, b: f64) -> f64 {
     }
 }
 
-/// Annual figures from kWh sums.
-fn totals(
-    class: &str,
-    vehicle: Option<&str>,
-    stock: u64,
+/// Annual kWh sums of a class or of the fleet.
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums {
     vehicle_km: f64,
     battery_kwh: f64,
     grid_kwh: f64,
     type_approval_kwh: f64,
-) -> FleetTotals {
-    let real = 100.0 * ratio(battery_kwh, vehicle_km);
-    let ta = 100.0 * ratio(type_approval_kwh, vehicle_km);
-    FleetTotals {
-        class: class.to_string(),
-        vehicle: vehicle.map(str::to_string),
-        stock,
-        vehicle_km,
-        battery_twh: battery_kwh / KWH_PER_TWH,
-        grid_twh: grid_kwh / KWH_PER_TWH,
-        consumption_kwh_per_100km: real,
-        grid_kwh_per_100km: 100.0 * ratio(grid_kwh, vehicle_km),
-        type_approval_kwh_per_100km: ta,
-        type_approval_battery_twh: type_approval_kwh / KWH_PER_TWH,
-        gap_frac: ratio(real - ta, ta),
+}
+
+impl Sums {
+    fn add(&mut self, o: &Sums) {
+        self.vehicle_km += o.vehicle_km;
+        self.battery_kwh += o.battery_kwh;
+        self.grid_kwh += o.grid_kwh;
+        self.type_approval_kwh += o.type_approval_kwh;
+    }
+
+    /// The annual figures; `eta` is the charging efficiency.
+    fn totals(&self, class: &str, vehicle: Option<&str>, stock: u64, eta: f64) -> FleetTotals {
+        let per_100km = |kwh: f64| 100.0 * ratio(kwh, self.vehicle_km);
+        let real = per_100km(self.battery_kwh);
+        let ta = per_100km(self.type_approval_kwh);
+        FleetTotals {
+            class: class.to_string(),
+            vehicle: vehicle.map(str::to_string),
+            stock,
+            vehicle_km: self.vehicle_km,
+            battery_twh: self.battery_kwh / KWH_PER_TWH,
+            grid_twh: self.grid_kwh / KWH_PER_TWH,
+            consumption_kwh_per_100km: real,
+            grid_kwh_per_100km: per_100km(self.grid_kwh),
+            type_approval_kwh_per_100km: ta,
+            type_approval_grid_kwh_per_100km: per_100km(self.type_approval_kwh / eta),
+            type_approval_battery_twh: self.type_approval_kwh / KWH_PER_TWH,
+            type_approval_grid_twh: self.type_approval_kwh / eta / KWH_PER_TWH,
+            gap_frac: ratio(real - ta, ta),
+        }
     }
 }
 
@@ -177,15 +195,15 @@ fn totals(
 pub(crate) fn project(spec: &FleetSpec, rates: &Rates) -> Projection {
     let year = spec.year;
     let year_days = f64::from(days_in_year(year));
-    let eta = spec.charging.efficiency_frac;
+    let eta = spec.charging.efficiency_frac();
     let mut classes = Vec::with_capacity(spec.classes.len());
     let mut monthly = Vec::with_capacity(12 * spec.classes.len());
     // Grid energy of the whole fleet by month, kWh.
     let mut month_grid_kwh = [0.0f64; 12];
-    let (mut sum_km, mut sum_battery, mut sum_grid, mut sum_ta) = (0.0, 0.0, 0.0, 0.0);
+    let mut fleet = Sums::default();
 
     for (ci, class) in spec.classes.iter().enumerate() {
-        let (mut battery_kwh, mut grid_kwh) = (0.0, 0.0);
+        let mut sums = Sums::default();
         for (m, month_grid) in month_grid_kwh.iter_mut().enumerate() {
             let days = days_in_month(year, m as u32 + 1);
             let km_per_vehicle = class.annual_km * f64::from(days) / year_days;
@@ -196,8 +214,8 @@ pub(crate) fn project(spec: &FleetSpec, rates: &Rates) -> Projection {
                 kwh += vkm * rates.real[ci][si][m];
             }
             let grid = kwh / eta;
-            battery_kwh += kwh;
-            grid_kwh += grid;
+            sums.battery_kwh += kwh;
+            sums.grid_kwh += grid;
             *month_grid += grid;
             monthly.push(MonthRow {
                 class: class.name.clone(),
@@ -212,36 +230,17 @@ pub(crate) fn project(spec: &FleetSpec, rates: &Rates) -> Projection {
             });
         }
         let stock = class.total_stock();
-        let vehicle_km = stock as f64 * class.annual_km;
-        let ta_kwh: f64 = class
+        sums.vehicle_km = stock as f64 * class.annual_km;
+        sums.type_approval_kwh = class
             .stock
             .iter()
             .zip(&rates.type_approval[ci])
             .map(|(&(_, n), &e)| n as f64 * class.annual_km * e)
             .sum();
-        classes.push(totals(
-            &class.name,
-            Some(&class.vehicle),
-            stock,
-            vehicle_km,
-            battery_kwh,
-            grid_kwh,
-            ta_kwh,
-        ));
-        sum_km += vehicle_km;
-        sum_battery += battery_kwh;
-        sum_grid += grid_kwh;
-        sum_ta += ta_kwh;
+        classes.push(sums.totals(&class.name, Some(&class.vehicle), stock, eta));
+        fleet.add(&sums);
     }
-    let total = totals(
-        "total",
-        None,
-        classes.iter().map(|c| c.stock).sum(),
-        sum_km,
-        sum_battery,
-        sum_grid,
-        sum_ta,
-    );
+    let total = fleet.totals("total", None, classes.iter().map(|c| c.stock).sum(), eta);
     Projection {
         classes,
         total,

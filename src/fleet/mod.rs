@@ -24,7 +24,8 @@
 //! Layers: [`spec`](FleetSpec) and the computation are pure; `cells` reads
 //! the sweep summaries with Polars (lazy Hive-partitioned scan), `write`
 //! writes the tables with the crate's arrow-rs Parquet writer
-//! ([`crate::output::write_parquet_atomic`]: temporary name, fsync, rename).
+//! ([`crate::output::encode_parquet`], then [`crate::output::write_encoded`]:
+//! temporary name, fsync, rename).
 
 mod calendar;
 mod cells;
@@ -55,6 +56,8 @@ pub const ANNUAL_FILE: &str = "annual.parquet";
 pub const MONTHLY_FILE: &str = "monthly.parquet";
 /// File name of the hourly table.
 pub const HOURLY_FILE: &str = "hourly.parquet";
+/// File name of the copy of the fleet spec the tables were made from.
+pub const SPEC_FILE: &str = "fleet.toml";
 
 /// Why a fleet projection failed. [`FleetError::is_input_error`] tells bad
 /// input (exit code 2) from runtime failures (exit code 1).
@@ -106,28 +109,17 @@ pub enum FleetError {
         /// The column.
         column: String,
     },
-    /// A parameter the fleet needs is the same for every cell of the sweep
-    /// (from its `[base]` or the default), and not the value needed.
-    #[error("{}: every cell has {field} = {sweep_value} ({origin}), but the fleet needs {field} = {needed}", sweep.display())]
-    SweepMismatch {
-        /// The sweep folder.
-        sweep: PathBuf,
-        /// The parameter.
-        field: String,
-        /// Its value in the sweep (`?` when the sweep does not say).
-        sweep_value: String,
-        /// Where that value comes from (`its [base]` or `the default`).
-        origin: &'static str,
-        /// The value the fleet needs.
-        needed: String,
-    },
     /// The sweep has no cell for a combination the fleet needs.
-    #[error("{}: the sweep has no cell {combination}, which the fleet needs (add it to the sweep or drop it from the fleet)", sweep.display())]
+    #[error("{}: the sweep lacks the cell {combination} that the fleet needs{reason}; add it to the sweep, or drop it from the fleet", sweep.display())]
     MissingCell {
         /// The sweep folder.
         sweep: PathBuf,
-        /// The combination, `vehicle=small_truck, technology_year=2030, …`.
+        /// The combination, `vehicle=small_truck technology_year=2030 …`.
         combination: String,
+        /// Why, where a parameter that is not an axis of the sweep has
+        /// another value in every cell (` (every cell of the sweep has …)`),
+        /// else empty.
+        reason: String,
     },
     /// The cell the fleet needs failed in the sweep.
     #[error("{}: cell {cell_id} ({combination}) failed in the sweep, and the fleet needs it: {error}", sweep.display())]
@@ -186,7 +178,6 @@ impl FleetError {
             | FleetError::NoSummary { .. }
             | FleetError::StrayFile { .. }
             | FleetError::MissingColumn { .. }
-            | FleetError::SweepMismatch { .. }
             | FleetError::MissingCell { .. }
             | FleetError::FailedCell { .. }
             | FleetError::AmbiguousCell { .. } => true,
@@ -269,40 +260,66 @@ impl fmt::Display for FleetReport {
 
 /// Loads a fleet spec file and validates it.
 pub fn load_fleet(path: &Path) -> Result<FleetSpec, FleetError> {
+    read_fleet(path).map(|(_, spec)| spec)
+}
+
+/// The fleet file's text and its checked spec.
+fn read_fleet(path: &Path) -> Result<(String, FleetSpec), FleetError> {
     let text = std::fs::read_to_string(path).map_err(|source| FleetError::ReadFleet {
         path: path.to_path_buf(),
         source,
     })?;
-    parse_fleet(&text, &path.display().to_string())
+    let spec = parse_fleet(&text, &path.display().to_string())?;
+    Ok((text, spec))
 }
 
-/// The type-approval sweep folder the fleet names: relative to the folder
-/// holding the real-world sweep `from` (normally `output/`), or absolute.
-pub fn type_approval_dir(spec: &FleetSpec, from: &Path) -> PathBuf {
-    from.parent()
-        .unwrap_or_else(|| Path::new(""))
-        .join(&spec.type_approval.sweep)
+/// The type-approval sweep folder: `explicit` when given (the command
+/// line's `--type-approval`), else the folder the fleet names in
+/// `type_approval.sweep`, taken relative to the folder that holds the
+/// real-world sweep `from` (normally `output/`; an absolute path stays).
+pub fn type_approval_dir(spec: &FleetSpec, from: &Path, explicit: Option<&Path>) -> PathBuf {
+    match explicit {
+        Some(p) => p.to_path_buf(),
+        None => from
+            .parent()
+            .unwrap_or_else(|| Path::new(""))
+            .join(&spec.type_approval.sweep),
+    }
 }
 
-/// `evsweep fleet FLEET --from output/<sweep> [--out DIR]`: projects the
-/// fleet `fleet_path` over the sweep in `from` (and the type-approval sweep
-/// it names, beside `from`) and writes `annual.parquet`, `monthly.parquet`
-/// and `hourly.parquet` to `out` or `<from>/fleet/<fleet name>/`. Nothing is
-/// written unless every cell the fleet needs is there and ok.
-pub fn run_fleet_command(
-    fleet_path: &Path,
-    from: &Path,
-    out: Option<&Path>,
-) -> Result<FleetReport, FleetError> {
-    let spec = load_fleet(fleet_path)?;
-    let ta_dir = type_approval_dir(&spec, from);
-    let rates = cells::fleet_rates(&spec, from, &ta_dir)?;
+/// Where a projection reads and writes.
+#[derive(Debug, Clone, Copy)]
+pub struct FleetPaths<'a> {
+    /// The fleet spec (TOML).
+    pub fleet: &'a Path,
+    /// The real-world sweep's output folder, `output/<sweep>`.
+    pub from: &'a Path,
+    /// The type-approval sweep's output folder; `None`: the one the fleet
+    /// names ([`type_approval_dir`]).
+    pub type_approval: Option<&'a Path>,
+    /// Where the tables go; `None`: `<from>/fleet/<fleet name>/`.
+    pub out: Option<&'a Path>,
+}
+
+/// `evsweep fleet FLEET --from output/<sweep>`: projects the fleet over
+/// the real-world sweep and the type-approval sweep and writes
+/// `annual.parquet`, `monthly.parquet`, `hourly.parquet` and a copy of the
+/// fleet spec (`fleet.toml`) into the output folder.
+///
+/// Nothing is written unless every cell the fleet needs is there and ok.
+/// All three tables are encoded in memory first and then each written
+/// under a temporary name and renamed, so a file under its final name is
+/// always complete; `fleet.toml` is written last, after the tables.
+pub fn run_fleet_command(paths: FleetPaths<'_>) -> Result<FleetReport, FleetError> {
+    let (text, spec) = read_fleet(paths.fleet)?;
+    let ta_dir = type_approval_dir(&spec, paths.from, paths.type_approval);
+    let rates = cells::fleet_rates(&spec, paths.from, &ta_dir)?;
     let projection = compute::project(&spec, &rates);
-    let out_dir = match out {
+    let out_dir = match paths.out {
         Some(o) => o.to_path_buf(),
-        None => from.join(FLEET_DIR).join(&spec.name),
+        None => paths.from.join(FLEET_DIR).join(&spec.name),
     };
-    write::write_tables(&out_dir, &spec, &projection)?;
+    write::write_tables(&out_dir, &spec, &projection, &text)?;
     let (peak_hour_of_year, peak_grid_mw) = projection.peak();
     let hours = projection.hourly.len();
     let mean_grid_mw = if hours == 0 {
@@ -313,7 +330,7 @@ pub fn run_fleet_command(
     Ok(FleetReport {
         fleet: spec.name.clone(),
         year: spec.year,
-        sweep: from.to_path_buf(),
+        sweep: paths.from.to_path_buf(),
         type_approval_sweep: ta_dir,
         out_dir,
         classes: projection.classes,

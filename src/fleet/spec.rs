@@ -59,7 +59,7 @@ pub struct FleetSpec {
 pub enum MonthMap {
     /// `season = [12 names]`: the sweep's `season` value for January …
     /// December (`summer`, `transition`, `winter`).
-    Season([String; 12]),
+    Season([Season; 12]),
     /// `month = [12 numbers]`: the sweep's `month` value (1–12) for January
     /// … December, normally `[1, 2, …, 12]`.
     Month([u32; 12]),
@@ -78,7 +78,7 @@ impl MonthMap {
     /// the summary.
     pub fn value(&self, m: usize) -> String {
         match self {
-            MonthMap::Season(s) => s[m].clone(),
+            MonthMap::Season(s) => s[m].as_str().to_string(),
             MonthMap::Month(v) => v[m].to_string(),
         }
     }
@@ -87,13 +87,25 @@ impl MonthMap {
 /// Charging: losses between grid and battery, and the daily course.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Charging {
-    /// Stored energy per grid energy, charger × battery charging efficiency
+    /// Energy at the battery terminals per energy drawn from the grid:
+    /// house installation, charging station and on-board charger
     /// (0 < x ≤ 1).
-    pub efficiency_frac: f64,
+    pub charger_efficiency_frac: f64,
+    /// Stored energy per energy into the battery terminals, the battery's
+    /// own charging efficiency (0 < x ≤ 1; the 2021 model's cells: 0.95).
+    pub battery_charge_efficiency_frac: f64,
     /// Share of a weekday's energy charged in each local hour 0–23 (sums to 1).
     pub weekday: [f64; 24],
     /// Share of a Saturday's or Sunday's energy charged in each hour (sums to 1).
     pub weekend: [f64; 24],
+}
+
+impl Charging {
+    /// Stored energy per grid energy: charger × battery charging efficiency.
+    /// Grid-side energy = battery-side energy / this.
+    pub fn efficiency_frac(&self) -> f64 {
+        self.charger_efficiency_frac * self.battery_charge_efficiency_frac
+    }
 }
 
 /// The type-approval reference.
@@ -156,7 +168,8 @@ struct RawMonths {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawCharging {
-    efficiency_frac: Spanned<f64>,
+    charger_efficiency_frac: Spanned<f64>,
+    battery_charge_efficiency_frac: Spanned<f64>,
     weekday: Spanned<Vec<Spanned<f64>>>,
     weekend: Spanned<Vec<Spanned<f64>>>,
 }
@@ -202,14 +215,7 @@ fn names(list: &[&str]) -> String {
 
 /// The season names as in specs and output (`summer`, `transition`, `winter`).
 pub fn season_names() -> Vec<&'static str> {
-    Season::ALL
-        .iter()
-        .map(|s| match s {
-            Season::Summer => "summer",
-            Season::Transition => "transition",
-            Season::Winter => "winter",
-        })
-        .collect()
+    Season::ALL.iter().map(Season::as_str).collect()
 }
 
 /// Parses and validates a fleet spec. `source_name` names it in errors.
@@ -262,12 +268,7 @@ pub fn parse_fleet(text: &str, source_name: &str) -> Result<FleetSpec, FleetErro
     }
 
     let months = months(&cx, raw.months)?;
-    let drivers = shares(
-        &cx,
-        "drivers",
-        raw.drivers,
-        &Driver::ALL.map(|d| d.name()),
-    )?;
+    let drivers = shares(&cx, "drivers", raw.drivers, &Driver::ALL.map(|d| d.name()))?;
     let terrains = shares(&cx, "terrains", raw.terrains, &TERRAINS)?;
     let charging = charging(&cx, raw.charging)?;
 
@@ -334,7 +335,9 @@ pub fn parse_fleet(text: &str, source_name: &str) -> Result<FleetSpec, FleetErro
             return Err(cx.err(
                 &c.annual_km.span(),
                 field("annual_km"),
-                format!("{km} km per vehicle and year is out of range (allowed: 0 < x ≤ 1,000,000)"),
+                format!(
+                    "{km} km per vehicle and year is out of range (allowed: 0 < x ≤ 1,000,000)"
+                ),
             ));
         }
         let stock_span = c.stock.span();
@@ -411,9 +414,9 @@ fn months(cx: &Ctx, raw: Spanned<RawMonths>) -> Result<MonthMap, FleetError> {
         (Some(s), None) => {
             twelve("season", &s.span(), s.get_ref().len())?;
             let allowed = season_names();
-            let mut out: [String; 12] = Default::default();
+            let mut out = [Season::Summer; 12];
             for (m, v) in s.into_inner().into_iter().enumerate() {
-                if !allowed.contains(&v.get_ref().as_str()) {
+                let Some(season) = Season::ALL.into_iter().find(|x| x.as_str() == v.get_ref()) else {
                     return Err(cx.err(
                         &v.span(),
                         "months.season",
@@ -424,8 +427,8 @@ fn months(cx: &Ctx, raw: Spanned<RawMonths>) -> Result<MonthMap, FleetError> {
                             names(&allowed)
                         ),
                     ));
-                }
-                out[m] = v.into_inner();
+                };
+                out[m] = season;
             }
             Ok(MonthMap::Season(out))
         }
@@ -534,7 +537,9 @@ fn profile(
         return Err(cx.err(
             &span,
             field,
-            format!("hourly shares sum to {sum} (allowed: they must sum to 1 within {SUM_TOLERANCE})"),
+            format!(
+                "hourly shares sum to {sum} (allowed: they must sum to 1 within {SUM_TOLERANCE})"
+            ),
         ));
     }
     for x in &mut out {
@@ -544,16 +549,31 @@ fn profile(
 }
 
 fn charging(cx: &Ctx, raw: RawCharging) -> Result<Charging, FleetError> {
-    let eta = *raw.efficiency_frac.get_ref();
-    if !(eta.is_finite() && eta > 0.0 && eta <= 1.0) {
-        return Err(cx.err(
-            &raw.efficiency_frac.span(),
-            "charging.efficiency_frac",
-            format!("{eta} is out of range (allowed: 0 < x ≤ 1, charger × battery charging efficiency as a fraction)"),
-        ));
-    }
+    let efficiency = |field: &str, v: &Spanned<f64>, what: &str| {
+        let eta = *v.get_ref();
+        if eta.is_finite() && eta > 0.0 && eta <= 1.0 {
+            Ok(eta)
+        } else {
+            Err(cx.err(
+                &v.span(),
+                field,
+                format!(
+                    "{eta} is out of range (allowed: 0 < x ≤ 1, {what} as a fraction, not percent)"
+                ),
+            ))
+        }
+    };
     Ok(Charging {
-        efficiency_frac: eta,
+        charger_efficiency_frac: efficiency(
+            "charging.charger_efficiency_frac",
+            &raw.charger_efficiency_frac,
+            "energy at the battery terminals per grid energy",
+        )?,
+        battery_charge_efficiency_frac: efficiency(
+            "charging.battery_charge_efficiency_frac",
+            &raw.battery_charge_efficiency_frac,
+            "stored energy per energy into the battery",
+        )?,
         weekday: profile(cx, "charging.weekday", raw.weekday)?,
         weekend: profile(cx, "charging.weekend", raw.weekend)?,
     })

@@ -1,13 +1,16 @@
 //! The three fleet tables as Arrow batches (pure) and their Parquet files
-//! (IO, through [`crate::output::write_parquet_atomic`]).
+//! (IO, through [`crate::output::write_encoded`]: temporary name, fsync,
+//! rename).
 
 use super::compute::{FleetTotals, HourRow, MonthRow, Projection};
 use super::spec::FleetSpec;
-use super::{FleetError, ANNUAL_FILE, HOURLY_FILE, MONTHLY_FILE};
-use crate::output::{write_parquet_atomic, writer_properties_for, Compression};
+use super::{FleetError, ANNUAL_FILE, HOURLY_FILE, MONTHLY_FILE, SPEC_FILE};
+use crate::output::{
+    encode_parquet, write_encoded, writer_properties_for, Compression, EncodedFile,
+};
 use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
 use arrow_schema::{Field, Schema};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 fn batch(table: &'static str, cols: Vec<(&str, ArrayRef)>) -> Result<RecordBatch, FleetError> {
@@ -32,13 +35,15 @@ fn u32s<T>(rows: &[T], f: impl Fn(&T) -> u32) -> ArrayRef {
 
 /// `annual.parquet`: one row per class, then the `total` row. Columns:
 /// `class`, `vehicle` (null for the total), `stock`, `annual_km_per_vehicle`
-/// (stock-weighted mean for the total), `vehicle_km`, `battery_twh`,
-/// `grid_twh`, `consumption_kwh_per_100km`, `grid_kwh_per_100km`,
-/// `type_approval_kwh_per_100km`, `type_approval_battery_twh`, `gap_frac`,
-/// `charging_efficiency_frac`.
+/// (stock-weighted mean for the total), `vehicle_km`,
+/// `battery_twh_per_year`, `grid_twh_per_year`,
+/// `consumption_kwh_per_100km` (battery side), `grid_kwh_per_100km`,
+/// `type_approval_kwh_per_100km` (battery side),
+/// `type_approval_grid_kwh_per_100km`, `type_approval_battery_twh_per_year`,
+/// `type_approval_grid_twh_per_year`, `gap_frac`, `charging_efficiency_frac`.
 pub(crate) fn annual_batch(spec: &FleetSpec, p: &Projection) -> Result<RecordBatch, FleetError> {
     let rows: Vec<&FleetTotals> = p.classes.iter().chain(std::iter::once(&p.total)).collect();
-    let eta = spec.charging.efficiency_frac;
+    let eta = spec.charging.efficiency_frac();
     batch(
         "annual",
         vec![
@@ -50,7 +55,11 @@ pub(crate) fn annual_batch(spec: &FleetSpec, p: &Projection) -> Result<RecordBat
             ),
             (
                 "vehicle",
-                Arc::new(rows.iter().map(|r| r.vehicle.as_deref()).collect::<StringArray>()),
+                Arc::new(
+                    rows.iter()
+                        .map(|r| r.vehicle.as_deref())
+                        .collect::<StringArray>(),
+                ),
             ),
             (
                 "stock",
@@ -61,8 +70,8 @@ pub(crate) fn annual_batch(spec: &FleetSpec, p: &Projection) -> Result<RecordBat
                 f64s(&rows, |r| r.vehicle_km / r.stock as f64),
             ),
             ("vehicle_km", f64s(&rows, |r| r.vehicle_km)),
-            ("battery_twh", f64s(&rows, |r| r.battery_twh)),
-            ("grid_twh", f64s(&rows, |r| r.grid_twh)),
+            ("battery_twh_per_year", f64s(&rows, |r| r.battery_twh)),
+            ("grid_twh_per_year", f64s(&rows, |r| r.grid_twh)),
             (
                 "consumption_kwh_per_100km",
                 f64s(&rows, |r| r.consumption_kwh_per_100km),
@@ -73,8 +82,16 @@ pub(crate) fn annual_batch(spec: &FleetSpec, p: &Projection) -> Result<RecordBat
                 f64s(&rows, |r| r.type_approval_kwh_per_100km),
             ),
             (
-                "type_approval_battery_twh",
+                "type_approval_grid_kwh_per_100km",
+                f64s(&rows, |r| r.type_approval_grid_kwh_per_100km),
+            ),
+            (
+                "type_approval_battery_twh_per_year",
                 f64s(&rows, |r| r.type_approval_battery_twh),
+            ),
+            (
+                "type_approval_grid_twh_per_year",
+                f64s(&rows, |r| r.type_approval_grid_twh),
             ),
             ("gap_frac", f64s(&rows, |r| r.gap_frac)),
             ("charging_efficiency_frac", f64s(&rows, |_| eta)),
@@ -127,17 +144,36 @@ pub(crate) fn hourly_batch(rows: &[HourRow]) -> Result<RecordBatch, FleetError> 
     )
 }
 
-/// Writes the three tables into `dir` (created), each atomically.
-pub(crate) fn write_tables(dir: &Path, spec: &FleetSpec, p: &Projection) -> Result<(), FleetError> {
+/// Writes the three tables and the fleet spec's text into `dir` (created).
+/// Every table is encoded in memory before the first file is written, and
+/// each file is written under a temporary name and renamed; the spec copy
+/// goes last, so its presence says the tables beside it are complete.
+pub(crate) fn write_tables(
+    dir: &Path,
+    spec: &FleetSpec,
+    p: &Projection,
+    spec_text: &str,
+) -> Result<(), FleetError> {
     let batches = [
         (ANNUAL_FILE, annual_batch(spec, p)?),
         (MONTHLY_FILE, monthly_batch(&p.monthly)?),
         (HOURLY_FILE, hourly_batch(&p.hourly)?),
     ];
+    let mut files = Vec::with_capacity(batches.len() + 1);
     for (name, b) in &batches {
         let props = writer_properties_for(&b.schema(), Compression::Zstd);
-        write_parquet_atomic(dir, name, b, props)?;
+        files.push(EncodedFile {
+            path: PathBuf::from(name),
+            rows: b.num_rows() as u64,
+            data: encode_parquet(b, props)?,
+        });
     }
+    files.push(EncodedFile {
+        path: PathBuf::from(SPEC_FILE),
+        rows: 0,
+        data: spec_text.as_bytes().to_vec(),
+    });
+    write_encoded(dir, &files)?;
     Ok(())
 }
 
@@ -151,7 +187,10 @@ mod tests {
         let b = batch(
             "t",
             vec![
-                ("a", Arc::new(StringArray::from(vec![Some("x"), None])) as ArrayRef),
+                (
+                    "a",
+                    Arc::new(StringArray::from(vec![Some("x"), None])) as ArrayRef,
+                ),
                 ("b", Arc::new(UInt32Array::from(vec![1, 2]))),
             ],
         )
