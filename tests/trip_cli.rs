@@ -227,3 +227,68 @@ fn bad_input_exits_2_with_a_clear_message() {
     // A bad input leaves nothing behind.
     assert!(!d.join("x.txt").exists());
 }
+
+#[test]
+fn timeseries_parquet_matches_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = evsweep(
+        dir.path(),
+        &[
+            "trip",
+            "--driver",
+            "standard",
+            "--json",
+            "--timeseries",
+            "ts.parquet",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary = json(&out);
+    // `evsweep totals` reads any directory of Parquet files as a table.
+    std::fs::create_dir(dir.path().join("t")).unwrap();
+    std::fs::rename(
+        dir.path().join("ts.parquet"),
+        dir.path().join("t/ts.parquet"),
+    )
+    .unwrap();
+    let totals = json(&evsweep(dir.path(), &["totals", ".", "--table", "t"]));
+    assert_eq!(totals["rows"].as_u64(), Some(5400));
+    assert_eq!(
+        totals["sums"]["step"].as_f64(),
+        Some((0..5400).sum::<u32>() as f64)
+    );
+    // The same trip's CSV record holds the same values (to its printed
+    // decimals); the DC bus balances: battery = drive + accessories + heater.
+    let csv = evsweep(
+        dir.path(),
+        &["trip", "--driver", "standard", "--timeseries", "ts.csv"],
+    );
+    assert!(csv.status.success());
+    let text = std::fs::read_to_string(dir.path().join("ts.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (b, t) = (col("battery_kw"), col("tire_c"));
+    let (mut csv_battery, mut csv_tire) = (0.0, 0.0);
+    for line in text.lines().skip(1) {
+        let f: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+        csv_battery += f[b];
+        csv_tire += f[t];
+    }
+    let sums = &totals["sums"];
+    let sum = |name: &str| sums[name].as_f64().unwrap();
+    assert!((sum("battery_kw") - csv_battery).abs() <= 1e-5 * csv_battery.abs());
+    assert!((sum("tire_c") - csv_tire).abs() <= 1e-5 * csv_tire.abs());
+    let bus = sum("drive_dc_kw") + sum("accessory_kw") + sum("heater_kw");
+    assert!((bus - sum("battery_kw")).abs() <= 1e-5 * bus.abs());
+    // Stored energy taken exceeds the DC energy delivered (battery losses).
+    let dc_kwh = sum("battery_kw") / 3600.0;
+    assert!(dc_kwh < summary["battery_energy_kwh"].as_f64().unwrap());
+    assert!(!dir.path().join("t/.ts.parquet.tmp").exists());
+    let bad = evsweep(dir.path(), &["trip", "--timeseries", "ts.txt"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains(".csv or .parquet"));
+}

@@ -73,6 +73,15 @@ enum Command {
     Run(Box<sweep::RunArgs>),
     /// Show a sweep's axes, grid size and first cells without simulating.
     Expand(sweep::ExpandArgs),
+    /// Count rows and sum every numeric column of a written table (JSON), to
+    /// check other readers against.
+    Totals {
+        /// The sweep's output directory, e.g. output/paper-2021.
+        dir: std::path::PathBuf,
+        /// Which table (a directory under DIR): summary, timeseries or cells.
+        #[arg(long, default_value = "summary")]
+        table: String,
+    },
     /// Print a vehicle preset as TOML (copy it, edit it, pass it with --vehicle-file).
     Vehicle {
         /// Preset name: small_car or small_truck.
@@ -105,6 +114,12 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Run(args) => sweep::run(*args),
         Command::Expand(args) => sweep::expand(args),
         Command::Cycles { json } => trip::cycles(json),
+        Command::Totals { dir, table } => {
+            let t = crate::output::table_totals(&dir, &table).map_err(CliError::input)?;
+            let json = serde_json::to_string_pretty(&t).map_err(CliError::runtime)?;
+            println!("{json}");
+            Ok(())
+        }
         Command::Vehicle { name } => match crate::model::vehicle::preset_text(&name) {
             Some(t) => {
                 print!("{t}");

@@ -5,10 +5,14 @@ use crate::climate::Season;
 use crate::cycles::{Cycle, Driver};
 use crate::model::terrain::BeyondEnd;
 use crate::model::tire::Surface;
+use crate::output::{
+    timeseries_batch, write_parquet_atomic, writer_properties, AxisColumns, Compression,
+};
 use crate::sim::config::{ConditionsPreset, TerrainKind, TripConfig};
 use crate::sim::record::StepRecord;
 use crate::sim::summary::TripSummary;
 use crate::sim::{run_trip, HeatingStrategy, Variant};
+use crate::sweep::cell::{cell_id, ParamValue};
 use clap::Args;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -202,6 +206,9 @@ pub fn run(args: TripArgs) -> Result<(), CliError> {
             )));
         }
     }
+    if let Some(p) = &args.timeseries {
+        timeseries_format(p)?;
+    }
     let trip = config
         .resolve(Path::new("."), None)
         .map_err(CliError::input)?;
@@ -218,7 +225,7 @@ pub fn run(args: TripArgs) -> Result<(), CliError> {
         )
     };
     if let Some(path) = &args.timeseries {
-        write_timeseries(path, &records)?;
+        write_timeseries(path, &config, &records)?;
     }
     let out = if args.json {
         serde_json::to_string_pretty(&summary).map_err(CliError::runtime)? + "\n"
@@ -230,9 +237,57 @@ pub fn run(args: TripArgs) -> Result<(), CliError> {
         .map_err(CliError::runtime)
 }
 
-fn write_timeseries(path: &Path, records: &[StepRecord]) -> Result<(), CliError> {
+/// The two per-step record formats `--timeseries` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SeriesFormat {
+    Csv,
+    Parquet,
+}
+
+/// The format named by the file's extension; anything else is bad input,
+/// rejected before the trip runs.
+fn timeseries_format(path: &Path) -> Result<SeriesFormat, CliError> {
     match path.extension().and_then(|e| e.to_str()) {
-        Some("csv") => {
+        Some("csv") => Ok(SeriesFormat::Csv),
+        Some("parquet") => Ok(SeriesFormat::Parquet),
+        _ => Err(CliError::input(format!(
+            "--timeseries {}: the file must end in .csv or .parquet",
+            path.display()
+        ))),
+    }
+}
+
+fn write_timeseries(
+    path: &Path,
+    config: &TripConfig,
+    records: &[StepRecord],
+) -> Result<(), CliError> {
+    match timeseries_format(path)? {
+        SeriesFormat::Parquet => {
+            // The same columns as a sweep's `timeseries/` table (f32 values
+            // in output units, named with units), for one cell whose id is
+            // the hash of the trip's configuration.
+            let text = serde_json::to_string(config).map_err(CliError::runtime)?;
+            let params = [(
+                std::sync::Arc::<str>::from("trip"),
+                ParamValue::Str(text.into()),
+            )];
+            let id = cell_id(0, &params);
+            let axes = AxisColumns::new(Vec::new(), Vec::new());
+            let batch =
+                timeseries_batch(&axes, &[(id, &[], records)], None).map_err(CliError::runtime)?;
+            let dir = match path.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => Path::new("."),
+            };
+            let name = path.file_name().and_then(|n| n.to_str()).ok_or_else(|| {
+                CliError::input(format!("--timeseries {}: not a file name", path.display()))
+            })?;
+            write_parquet_atomic(dir, name, &batch, writer_properties(Compression::Zstd))
+                .map(|_| ())
+                .map_err(CliError::runtime)
+        }
+        SeriesFormat::Csv => {
             let mut s = String::with_capacity(records.len() * 256);
             s.push_str("time_s,target_speed_kmh,speed_kmh,accel_mps2,position_m,elevation_m,grade_frac,ambient_c,tire_c,battery_c,c_r,f_air_n,f_roll_n,f_grade_n,f_inertia_n,wheel_power_kw,motor_speed_rpm,motor_torque_nm,motor_efficiency,motor_electrical_kw,drive_dc_kw,accessory_kw,heater_kw,battery_kw,voltage_norm,soc,brake_friction_kw\n");
             for r in records {
@@ -270,10 +325,6 @@ fn write_timeseries(path: &Path, records: &[StepRecord]) -> Result<(), CliError>
             }
             write_atomic(path, s.as_bytes())
         }
-        _ => Err(CliError::input(format!(
-            "--timeseries {}: the file must end in .csv or .parquet",
-            path.display()
-        ))),
     }
 }
 

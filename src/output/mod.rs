@@ -29,6 +29,7 @@ mod columns;
 mod manifest;
 mod partition;
 mod props;
+mod totals;
 mod write;
 
 #[cfg(test)]
@@ -45,6 +46,7 @@ pub use manifest::{
 };
 pub use partition::{decode_partition_value, divide_by_partition, partition_path};
 pub use props::{writer_properties, writer_properties_for, Compression, ROW_GROUP_ROWS};
+pub use totals::{table_totals, TableTotals};
 pub use write::{
     encode_cells, encode_parquet, encode_partitioned_summary, encode_partitioned_timeseries,
     part_file_name, read_table, remove_temporaries, write_cells, write_encoded,

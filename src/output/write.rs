@@ -10,7 +10,7 @@ use crate::sim::record::StepRecord;
 use crate::sweep::cell::{CellId, ParamValue};
 use arrow_array::{ArrayRef, RecordBatch, StringArray};
 use arrow_schema::{DataType, Field, Schema};
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::arrow::arrow_reader::{ParquetRecordBatchReader, ParquetRecordBatchReaderBuilder};
 use parquet::arrow::ArrowWriter;
 use parquet::file::properties::WriterProperties;
 use std::fs::{self, File};
@@ -344,7 +344,7 @@ type HivePartition = Vec<(String, String)>;
 
 /// Every `.parquet` file under `dir` (temporaries skipped), with the
 /// decoded Hive partition `(key, value)` pairs of its directories, sorted by path.
-fn table_files(dir: &Path) -> Result<Vec<(PathBuf, HivePartition)>> {
+pub(crate) fn table_files(dir: &Path) -> Result<Vec<(PathBuf, HivePartition)>> {
     let mut files = Vec::new();
     let mut stack = vec![(dir.to_path_buf(), Vec::new())];
     while let Some((d, parts)) = stack.pop() {
@@ -370,6 +370,19 @@ fn table_files(dir: &Path) -> Result<Vec<(PathBuf, HivePartition)>> {
     Ok(files)
 }
 
+/// Opens a Parquet file for reading batch by batch; errors name the file.
+pub(crate) fn open_parquet(path: &Path) -> Result<ParquetRecordBatchReader> {
+    let pq = |source| OutputError::ParquetFile {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(io_err(path))?;
+    ParquetRecordBatchReaderBuilder::try_new(file)
+        .map_err(pq)?
+        .build()
+        .map_err(pq)
+}
+
 /// Reads every Parquet file under `<root>/<table>` (recursively, in path
 /// order), adding the Hive partition columns from the directory names as
 /// `Utf8` columns after the stored ones, and returns the batches (one or
@@ -383,16 +396,7 @@ pub fn read_table(root: &Path, table: &str) -> Result<Vec<RecordBatch>> {
     }
     let mut out = Vec::new();
     for (path, parts) in table_files(&dir)? {
-        let pq = |source| OutputError::ParquetFile {
-            path: path.clone(),
-            source,
-        };
-        let file = File::open(&path).map_err(io_err(&path))?;
-        let reader = ParquetRecordBatchReaderBuilder::try_new(file)
-            .map_err(pq)?
-            .build()
-            .map_err(pq)?;
-        for batch in reader {
+        for batch in open_parquet(&path)? {
             let batch = batch?;
             out.push(with_partition_columns(&path, batch, &parts)?);
         }
