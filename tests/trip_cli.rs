@@ -292,3 +292,36 @@ fn timeseries_parquet_matches_the_summary() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains(".csv or .parquet"));
 }
+
+#[test]
+fn extension_switches_compose_the_extended_variant() {
+    let energy = |extra: &[&str]| {
+        let mut args = vec!["trip", "--season", "winter", "--json"];
+        args.extend_from_slice(extra);
+        json(&evsweep(&root(), &args))["battery_energy_kwh"]
+            .as_f64()
+            .unwrap()
+    };
+    let paper = energy(&[]);
+    let extended = energy(&["--variant", "extended"]);
+    let all_off = energy(&[
+        "--variant",
+        "extended",
+        "--cabin-climate",
+        "false",
+        "--battery-thermal-management",
+        "false",
+        "--weather-tire-temperature",
+        "false",
+    ]);
+    // `extended` is exactly `paper2021` plus its three switches.
+    assert_eq!(all_off, paper);
+    // In a German winter each switch alone costs energy (heating the cabin,
+    // a tire that starts at the cold ambient), and all together cost more.
+    for switch in ["--cabin-climate", "--weather-tire-temperature"] {
+        let one = energy(&[switch, "true"]);
+        assert!(one > paper && one < extended, "{switch}: {one}");
+    }
+    // Colder, denser air in winter: more drag work.
+    assert!(energy(&["--air-density-uses-temperature"]) > paper);
+}

@@ -90,6 +90,19 @@ pub struct TripArgs {
     /// Constant head wind, m/s (negative: tail wind).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     head_wind_mps: f64,
+    /// Air density also follows the ambient temperature (ideal gas), not only altitude.
+    #[arg(long)]
+    air_density_uses_temperature: bool,
+    /// Extension switch: cabin climate model instead of the paper's A/C line
+    /// (default: on in `extended`, off in `paper2021`).
+    #[arg(long, value_name = "BOOL")]
+    cabin_climate: Option<bool>,
+    /// Extension switch: battery thermal management (cooling above its band).
+    #[arg(long, value_name = "BOOL")]
+    battery_thermal_management: Option<bool>,
+    /// Extension switch: tire temperature driven by the weather, not a fixed start.
+    #[arg(long, value_name = "BOOL")]
+    weather_tire_temperature: Option<bool>,
     /// Step, s.
     #[arg(long, default_value_t = 1.0)]
     dt: f64,
@@ -184,6 +197,10 @@ impl TripArgs {
             start_soc: self.start_soc,
             technology_year: self.technology_year,
             variant: self.variant,
+            air_density_uses_temperature: self.air_density_uses_temperature,
+            cabin_climate: self.cabin_climate,
+            battery_thermal_management: self.battery_thermal_management,
+            weather_tire_temperature: self.weather_tire_temperature,
             dt_s: self.dt,
             ..TripConfig::default()
         };
