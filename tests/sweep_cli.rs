@@ -224,20 +224,37 @@ fn results_do_not_depend_on_threads_or_shards() {
             "5",
         ],
     );
-    for k in 0..3 {
-        run_ok(
-            &root(),
-            &[
-                "run",
-                spec,
-                "--out",
-                &o("sh"),
-                "--shard",
-                &format!("{k}/3"),
-                "--quiet",
-                "--chunk-cells",
-                "5",
-            ],
+    // The three shards run at the same time into one root, as array jobs
+    // on a shared filesystem do.
+    let shards: Vec<std::process::Child> = (0..3)
+        .map(|k| {
+            std::process::Command::new(env!("CARGO_BIN_EXE_evsweep"))
+                .args([
+                    "run",
+                    spec,
+                    "--out",
+                    &o("sh"),
+                    "--shard",
+                    &format!("{k}/3"),
+                    "--quiet",
+                    "--chunk-cells",
+                    "5",
+                    "--threads",
+                    "1",
+                ])
+                .current_dir(root())
+                .env("RUST_BACKTRACE", "0")
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .expect("binary starts")
+        })
+        .collect();
+    for child in shards {
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
         );
     }
     for table in ["summary", "timeseries", "cells"] {

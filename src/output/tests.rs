@@ -515,13 +515,24 @@ fn atomic_write_replaces_and_temporaries_are_removed() {
     .unwrap();
     std::fs::write(root.join(".manifest.json.tmp-7"), b"{").unwrap();
     assert_eq!(total_rows(&read_table(root, CELLS_TABLE).unwrap()), 2);
-    assert_eq!(remove_temporaries(root).unwrap(), 3);
-    assert_eq!(remove_temporaries(root).unwrap(), 0);
+    // Another shard's temporary survives this shard's cleanup.
+    std::fs::write(
+        root.join("summary/vehicle=a/.part-0of2-000000.parquet.tmp-98"),
+        b"PAR1",
+    )
+    .unwrap();
+    let mine: &[&str] = &["part-1of1-", "manifest.json"];
+    assert_eq!(remove_temporaries(root, Some(mine)).unwrap(), 2);
+    assert!(root
+        .join("summary/vehicle=a/.part-0of2-000000.parquet.tmp-98")
+        .exists());
+    assert_eq!(remove_temporaries(root, None).unwrap(), 2);
+    assert_eq!(remove_temporaries(root, None).unwrap(), 0);
     assert_eq!(
         files_under(root),
         BTreeSet::from(["cells/part-1of1-000003.parquet".to_string()])
     );
-    assert_eq!(remove_temporaries(&root.join("missing")).unwrap(), 0);
+    assert_eq!(remove_temporaries(&root.join("missing"), None).unwrap(), 0);
     assert!(read_table(root, "missing").unwrap().is_empty());
 }
 

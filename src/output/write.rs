@@ -308,8 +308,11 @@ fn partition_keys<'a>(
 
 /// Removes leftover temporary files (`.*.tmp-*`) under a sweep root, as a
 /// crash leaves them; run before resuming. Returns how many were removed.
-/// A missing root has none.
-pub fn remove_temporaries(root: &Path) -> Result<usize> {
+/// A missing root has none. With `prefixes`, only temporaries of files whose
+/// final name starts with one of them (`.<final>.tmp-<pid>`) are removed:
+/// shards running at the same time into one root each clean up only their
+/// own files, never another shard's file in the middle of being written.
+pub fn remove_temporaries(root: &Path, prefixes: Option<&[&str]>) -> Result<usize> {
     let mut removed = 0;
     let mut stack = vec![root.to_path_buf()];
     while let Some(dir) = stack.pop() {
@@ -330,7 +333,10 @@ pub fn remove_temporaries(root: &Path) -> Result<usize> {
             let ty = entry.file_type().map_err(io_err(&path))?;
             if ty.is_dir() {
                 stack.push(path);
-            } else if entry.file_name().to_str().is_some_and(is_temporary) {
+            } else if entry.file_name().to_str().is_some_and(|name| {
+                is_temporary(name)
+                    && prefixes.is_none_or(|ps| ps.iter().any(|p| name[1..].starts_with(p)))
+            }) {
                 fs::remove_file(&path).map_err(io_err(&path))?;
                 removed += 1;
             }

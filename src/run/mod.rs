@@ -343,8 +343,9 @@ pub fn run(
         }
         clear(&root, None)?;
     }
-    output::remove_temporaries(&root)?;
     let shard_prefix = format!("part-{k}of{n}-");
+    // Only this shard's leftovers: other shards may be writing right now.
+    output::remove_temporaries(&root, Some(&[shard_prefix.as_str(), mfile.as_str()]))?;
     let key = Manifest::shard_key(k as u32, n as u32);
     let timeseries = plan.spec.output.timeseries;
     let default_chunk = if timeseries == TimeseriesMode::Off {
