@@ -59,3 +59,13 @@ pub fn combinations() -> Vec<(&'static str, Driver, Season, TerrainKind)> {
     }
     v
 }
+
+/// The JSON a successful command printed (panics with its stderr otherwise).
+pub fn json(out: &std::process::Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON summary")
+}

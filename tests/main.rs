@@ -2,6 +2,7 @@
 
 mod common;
 mod model_reference;
+mod motor_map;
 mod sweep_cli;
 mod trip_cli;
 mod trip_invariants;

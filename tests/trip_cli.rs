@@ -1,17 +1,8 @@
 //! `evsweep trip`, `cycles` and `vehicle` through the binary, and bad input.
 
-use crate::common::{evsweep, root};
+use crate::common::{evsweep, json, root};
 use crate::model_reference::truck_winter_accessories;
 use evsweep::cycles::Cycle;
-
-fn json(out: &std::process::Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON summary")
-}
 
 #[test]
 fn winter_truck_trip_accessories_follow_the_model() {
