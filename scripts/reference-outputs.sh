@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Produces every dataset the notebooks and the Python checks read, under OUT:
-# the reference sweeps (and, once it exists, the fleet projection).
+# the reference sweeps, the model curves of both vehicle presets (motor
+# efficiency field and envelope, battery voltage; OUT/curves/<vehicle>/) and,
+# once it exists, the fleet projection.
 # Usage: scripts/reference-outputs.sh EVSWEEP_BINARY OUT
 set -euo pipefail
 bin="$1"
@@ -12,3 +14,6 @@ cd "$(dirname "$0")/.."
 "$bin" run sweeps/paper-2021.toml --out "$out" --quiet
 "$bin" run sweeps/variants.toml --out "$out" --quiet
 "$bin" run sweeps/type-approval.toml --out "$out" --quiet
+for vehicle in small_car small_truck; do
+    "$bin" curves "$vehicle" --out "$out/curves/$vehicle" > /dev/null
+done

@@ -1,6 +1,7 @@
 //! Integration tests: one binary (see STYLE.md).
 
 mod common;
+mod curves_cli;
 mod model_reference;
 mod sweep_cli;
 mod trip_cli;

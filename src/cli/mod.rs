@@ -2,6 +2,7 @@
 //! stays thin. Raw arguments are parsed first, turned into checked
 //! configuration, and nothing runs until that has fully succeeded.
 
+mod curves;
 mod sweep;
 mod trip;
 
@@ -73,6 +74,8 @@ enum Command {
     Run(Box<sweep::RunArgs>),
     /// Show a sweep's axes, grid size and first cells without simulating.
     Expand(sweep::ExpandArgs),
+    /// Export model curves (motor efficiency field and envelope, battery voltage) as CSV.
+    Curves(curves::CurvesArgs),
     /// Print a vehicle preset as TOML (copy it, edit it, pass it with --vehicle-file).
     Vehicle {
         /// Preset name: small_car or small_truck.
@@ -105,6 +108,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Run(args) => sweep::run(*args),
         Command::Expand(args) => sweep::expand(args),
         Command::Cycles { json } => trip::cycles(json),
+        Command::Curves(args) => curves::run(args),
         Command::Vehicle { name } => match crate::model::vehicle::preset_text(&name) {
             Some(t) => {
                 print!("{t}");

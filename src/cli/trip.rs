@@ -277,8 +277,9 @@ fn write_timeseries(path: &Path, records: &[StepRecord]) -> Result<(), CliError>
     }
 }
 
-/// Writes a file under a temporary name and renames it when complete.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+/// Writes a file under a temporary name (`.tmp` extension) and renames it
+/// when complete.
+pub(super) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
     let tmp = path.with_extension("tmp");
     std::fs::write(&tmp, bytes)
         .and_then(|()| std::fs::rename(&tmp, path))
