@@ -175,3 +175,23 @@ fn curves_bad_input_exits_2_naming_the_problem() {
     // Nothing was written on bad input.
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
+
+/// Regression: `0,258,0` in the envelope's first rows made readers that infer
+/// types from the first rows (Polars) take `speed_rpm` for an integer column
+/// and fail on the corner speed `3997.37…` further down.
+#[test]
+fn curve_numbers_are_written_as_floats() {
+    let dir = tempfile::tempdir().unwrap();
+    export("small_car", dir.path());
+    for file in [
+        "motor_efficiency.csv",
+        "motor_envelope.csv",
+        "motor_points.csv",
+        "battery_voltage.csv",
+    ] {
+        let (_, rows) = csv(&dir.path().join(file));
+        for field in rows.iter().flatten().filter(|f| f.parse::<f64>().is_ok()) {
+            assert!(field.contains(['.', 'e']), "{file}: {field}");
+        }
+    }
+}

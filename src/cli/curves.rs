@@ -264,16 +264,22 @@ pub fn run(args: CurvesArgs) -> Result<(), CliError> {
     let motor = &vehicle.motor;
     let voltage = &vehicle.battery.voltage;
 
+    // `{:?}` writes every f64 with a decimal point or exponent (`100.0`, not
+    // `100`), so that CSV readers infer float columns from the first rows.
     let mut grid = String::from("speed_rpm,torque_nm,efficiency\n");
     for q in efficiency_grid(motor, args.speed_points, args.torque_points) {
-        let _ = writeln!(grid, "{},{},{}", q.speed_rpm, q.torque_nm, q.efficiency);
+        let _ = writeln!(
+            grid,
+            "{:?},{:?},{:?}",
+            q.speed_rpm, q.torque_nm, q.efficiency
+        );
     }
     // The envelope is drawn as a line: four times finer than the grid.
     let mut env = String::from("speed_rpm,max_torque_nm,max_power_kw\n");
     for q in envelope(motor, args.speed_points.saturating_mul(4)) {
         let _ = writeln!(
             env,
-            "{},{},{}",
+            "{:?},{:?},{:?}",
             q.speed_rpm, q.max_torque_nm, q.max_power_kw
         );
     }
@@ -281,7 +287,7 @@ pub fn run(args: CurvesArgs) -> Result<(), CliError> {
     for (name, q) in reference_points(motor) {
         let _ = writeln!(
             points,
-            "{name},{},{},{}",
+            "{name},{:?},{:?},{:?}",
             q.speed_rpm, q.torque_nm, q.efficiency
         );
     }
@@ -289,7 +295,7 @@ pub fn run(args: CurvesArgs) -> Result<(), CliError> {
     for q in voltage_curves(voltage, &args.temperatures_c, args.discharged_points) {
         let _ = writeln!(
             volt,
-            "{},{},{}",
+            "{:?},{:?},{:?}",
             q.temperature_c, q.discharged_frac, q.voltage_norm
         );
     }
