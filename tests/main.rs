@@ -1,6 +1,7 @@
 //! Integration tests: one binary (see STYLE.md).
 
 mod common;
+mod curves_cli;
 mod model_reference;
 mod motor_map;
 mod sweep_cli;

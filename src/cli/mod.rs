@@ -2,6 +2,7 @@
 //! stays thin. Raw arguments are parsed first, turned into checked
 //! configuration, and nothing runs until that has fully succeeded.
 
+mod curves;
 mod sweep;
 mod trip;
 
@@ -73,6 +74,8 @@ enum Command {
     Run(Box<sweep::RunArgs>),
     /// Show a sweep's axes, grid size and first cells without simulating.
     Expand(sweep::ExpandArgs),
+    /// Export model curves (motor efficiency field and envelope, battery voltage) as CSV.
+    Curves(curves::CurvesArgs),
     /// Count rows and sum every numeric column of a written table (JSON), to
     /// check other readers against.
     Totals {
@@ -114,6 +117,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Run(args) => sweep::run(*args),
         Command::Expand(args) => sweep::expand(args),
         Command::Cycles { json } => trip::cycles(json),
+        Command::Curves(args) => curves::run(args),
         Command::Totals { dir, table } => {
             let t = crate::output::table_totals(&dir, &table).map_err(CliError::input)?;
             let json = serde_json::to_string_pretty(&t).map_err(CliError::runtime)?;
