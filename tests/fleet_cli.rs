@@ -2,7 +2,7 @@
 //! sweep, the hourly profile against the annual energy, and bad input.
 
 use crate::common::evsweep;
-use crate::sweep_cli::rows;
+use crate::sweep_cli::{rows, run_ok};
 use arrow_array::cast::AsArray;
 use arrow_array::types::{Float64Type, UInt32Type, UInt64Type};
 use arrow_array::{Array, RecordBatch};
@@ -118,15 +118,6 @@ impl Setup {
         args.extend_from_slice(extra);
         evsweep(&self.root, &args)
     }
-}
-
-fn run_ok(dir: &Path, args: &[&str]) {
-    let out = evsweep(dir, args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 /// A small Parquet file as one batch.

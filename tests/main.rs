@@ -1,8 +1,10 @@
 //! Integration tests: one binary (see STYLE.md).
 
 mod common;
+mod curves_cli;
 mod fleet_cli;
 mod model_reference;
+mod motor_map;
 mod sweep_cli;
 mod trip_cli;
 mod trip_invariants;

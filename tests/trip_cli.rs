@@ -1,17 +1,8 @@
 //! `evsweep trip`, `cycles` and `vehicle` through the binary, and bad input.
 
-use crate::common::{evsweep, root};
+use crate::common::{evsweep, json, root};
 use crate::model_reference::truck_winter_accessories;
 use evsweep::cycles::Cycle;
-
-fn json(out: &std::process::Output) -> serde_json::Value {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("JSON summary")
-}
 
 #[test]
 fn winter_truck_trip_accessories_follow_the_model() {
@@ -226,4 +217,102 @@ fn bad_input_exits_2_with_a_clear_message() {
     }
     // A bad input leaves nothing behind.
     assert!(!d.join("x.txt").exists());
+}
+
+#[test]
+fn timeseries_parquet_matches_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = evsweep(
+        dir.path(),
+        &[
+            "trip",
+            "--driver",
+            "standard",
+            "--json",
+            "--timeseries",
+            "ts.parquet",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary = json(&out);
+    // `evsweep totals` reads any directory of Parquet files as a table.
+    std::fs::create_dir(dir.path().join("t")).unwrap();
+    std::fs::rename(
+        dir.path().join("ts.parquet"),
+        dir.path().join("t/ts.parquet"),
+    )
+    .unwrap();
+    let totals = json(&evsweep(dir.path(), &["totals", ".", "--table", "t"]));
+    assert_eq!(totals["rows"].as_u64(), Some(5400));
+    assert_eq!(
+        totals["sums"]["step"].as_f64(),
+        Some((0..5400).sum::<u32>() as f64)
+    );
+    // The same trip's CSV record holds the same values (to its printed
+    // decimals); the DC bus balances: battery = drive + accessories + heater.
+    let csv = evsweep(
+        dir.path(),
+        &["trip", "--driver", "standard", "--timeseries", "ts.csv"],
+    );
+    assert!(csv.status.success());
+    let text = std::fs::read_to_string(dir.path().join("ts.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (b, t) = (col("battery_kw"), col("tire_c"));
+    let (mut csv_battery, mut csv_tire) = (0.0, 0.0);
+    for line in text.lines().skip(1) {
+        let f: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+        csv_battery += f[b];
+        csv_tire += f[t];
+    }
+    let sums = &totals["sums"];
+    let sum = |name: &str| sums[name].as_f64().unwrap();
+    assert!((sum("battery_kw") - csv_battery).abs() <= 1e-5 * csv_battery.abs());
+    assert!((sum("tire_c") - csv_tire).abs() <= 1e-5 * csv_tire.abs());
+    let bus = sum("drive_dc_kw") + sum("accessory_kw") + sum("heater_kw");
+    assert!((bus - sum("battery_kw")).abs() <= 1e-5 * bus.abs());
+    // Stored energy taken exceeds the DC energy delivered (battery losses).
+    let dc_kwh = sum("battery_kw") / 3600.0;
+    assert!(dc_kwh < summary["battery_energy_kwh"].as_f64().unwrap());
+    assert!(!dir.path().join("t/.ts.parquet.tmp").exists());
+    let bad = evsweep(dir.path(), &["trip", "--timeseries", "ts.txt"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains(".csv or .parquet"));
+}
+
+#[test]
+fn extension_switches_compose_the_extended_variant() {
+    let energy = |extra: &[&str]| {
+        let mut args = vec!["trip", "--season", "winter", "--json"];
+        args.extend_from_slice(extra);
+        json(&evsweep(&root(), &args))["battery_energy_kwh"]
+            .as_f64()
+            .unwrap()
+    };
+    let paper = energy(&[]);
+    let extended = energy(&["--variant", "extended"]);
+    let all_off = energy(&[
+        "--variant",
+        "extended",
+        "--cabin-climate",
+        "false",
+        "--battery-thermal-management",
+        "false",
+        "--weather-tire-temperature",
+        "false",
+    ]);
+    // `extended` is exactly `paper2021` plus its three switches.
+    assert_eq!(all_off, paper);
+    // In a German winter each switch alone costs energy (heating the cabin,
+    // a tire that starts at the cold ambient), and all together cost more.
+    for switch in ["--cabin-climate", "--weather-tire-temperature"] {
+        let one = energy(&[switch, "true"]);
+        assert!(one > paper && one < extended, "{switch}: {one}");
+    }
+    // Colder, denser air in winter: more drag work.
+    assert!(energy(&["--air-density-uses-temperature"]) > paper);
 }

@@ -2,6 +2,7 @@
 //! stays thin. Raw arguments are parsed first, turned into checked
 //! configuration, and nothing runs until that has fully succeeded.
 
+mod curves;
 mod fleet;
 mod sweep;
 mod trip;
@@ -74,6 +75,17 @@ enum Command {
     Run(Box<sweep::RunArgs>),
     /// Show a sweep's axes, grid size and first cells without simulating.
     Expand(sweep::ExpandArgs),
+    /// Export model curves (motor efficiency field and envelope, battery voltage) as CSV.
+    Curves(curves::CurvesArgs),
+    /// Count rows and sum every numeric column of a written table (JSON), to
+    /// check other readers against.
+    Totals {
+        /// The sweep's output directory, e.g. output/paper-2021.
+        dir: std::path::PathBuf,
+        /// Which table (a directory under DIR): summary, timeseries or cells.
+        #[arg(long, default_value = "summary")]
+        table: String,
+    },
     /// Project a fleet's energy and hourly grid demand from a finished sweep.
     Fleet(fleet::FleetArgs),
     /// Print a vehicle preset as TOML (copy it, edit it, pass it with --vehicle-file).
@@ -108,6 +120,13 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Run(args) => sweep::run(*args),
         Command::Expand(args) => sweep::expand(args),
         Command::Cycles { json } => trip::cycles(json),
+        Command::Curves(args) => curves::run(args),
+        Command::Totals { dir, table } => {
+            let t = crate::output::table_totals(&dir, &table).map_err(CliError::input)?;
+            let json = serde_json::to_string_pretty(&t).map_err(CliError::runtime)?;
+            println!("{json}");
+            Ok(())
+        }
         Command::Fleet(args) => fleet::run(args),
         Command::Vehicle { name } => match crate::model::vehicle::preset_text(&name) {
             Some(t) => {

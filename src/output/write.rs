@@ -10,7 +10,7 @@ use crate::sim::record::StepRecord;
 use crate::sweep::cell::{CellId, ParamValue};
 use arrow_array::{ArrayRef, RecordBatch, StringArray};
 use arrow_schema::{DataType, Field, Schema};
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::arrow::arrow_reader::{ParquetRecordBatchReader, ParquetRecordBatchReaderBuilder};
 use parquet::arrow::ArrowWriter;
 use parquet::file::properties::WriterProperties;
 use std::fs::{self, File};
@@ -308,8 +308,11 @@ fn partition_keys<'a>(
 
 /// Removes leftover temporary files (`.*.tmp-*`) under a sweep root, as a
 /// crash leaves them; run before resuming. Returns how many were removed.
-/// A missing root has none.
-pub fn remove_temporaries(root: &Path) -> Result<usize> {
+/// A missing root has none. With `prefixes`, only temporaries of files whose
+/// final name starts with one of them (`.<final>.tmp-<pid>`) are removed:
+/// shards running at the same time into one root each clean up only their
+/// own files, never another shard's file in the middle of being written.
+pub fn remove_temporaries(root: &Path, prefixes: Option<&[&str]>) -> Result<usize> {
     let mut removed = 0;
     let mut stack = vec![root.to_path_buf()];
     while let Some(dir) = stack.pop() {
@@ -330,7 +333,10 @@ pub fn remove_temporaries(root: &Path) -> Result<usize> {
             let ty = entry.file_type().map_err(io_err(&path))?;
             if ty.is_dir() {
                 stack.push(path);
-            } else if entry.file_name().to_str().is_some_and(is_temporary) {
+            } else if entry.file_name().to_str().is_some_and(|name| {
+                is_temporary(name)
+                    && prefixes.is_none_or(|ps| ps.iter().any(|p| name[1..].starts_with(p)))
+            }) {
                 fs::remove_file(&path).map_err(io_err(&path))?;
                 removed += 1;
             }
@@ -344,7 +350,7 @@ type HivePartition = Vec<(String, String)>;
 
 /// Every `.parquet` file under `dir` (temporaries skipped), with the
 /// decoded Hive partition `(key, value)` pairs of its directories, sorted by path.
-fn table_files(dir: &Path) -> Result<Vec<(PathBuf, HivePartition)>> {
+pub(crate) fn table_files(dir: &Path) -> Result<Vec<(PathBuf, HivePartition)>> {
     let mut files = Vec::new();
     let mut stack = vec![(dir.to_path_buf(), Vec::new())];
     while let Some((d, parts)) = stack.pop() {
@@ -370,6 +376,19 @@ fn table_files(dir: &Path) -> Result<Vec<(PathBuf, HivePartition)>> {
     Ok(files)
 }
 
+/// Opens a Parquet file for reading batch by batch; errors name the file.
+pub(crate) fn open_parquet(path: &Path) -> Result<ParquetRecordBatchReader> {
+    let pq = |source| OutputError::ParquetFile {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(io_err(path))?;
+    ParquetRecordBatchReaderBuilder::try_new(file)
+        .map_err(pq)?
+        .build()
+        .map_err(pq)
+}
+
 /// Reads every Parquet file under `<root>/<table>` (recursively, in path
 /// order), adding the Hive partition columns from the directory names as
 /// `Utf8` columns after the stored ones, and returns the batches (one or
@@ -383,16 +402,7 @@ pub fn read_table(root: &Path, table: &str) -> Result<Vec<RecordBatch>> {
     }
     let mut out = Vec::new();
     for (path, parts) in table_files(&dir)? {
-        let pq = |source| OutputError::ParquetFile {
-            path: path.clone(),
-            source,
-        };
-        let file = File::open(&path).map_err(io_err(&path))?;
-        let reader = ParquetRecordBatchReaderBuilder::try_new(file)
-            .map_err(pq)?
-            .build()
-            .map_err(pq)?;
-        for batch in reader {
+        for batch in open_parquet(&path)? {
             let batch = batch?;
             out.push(with_partition_columns(&path, batch, &parts)?);
         }
