@@ -8,7 +8,8 @@
 use super::FleetError;
 use crate::climate::Season;
 use crate::cycles::Driver;
-use crate::sweep::Location;
+use crate::sim::Variant;
+use crate::sweep::{is_directory_name, Location};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -38,6 +39,9 @@ pub struct FleetSpec {
     pub year: i32,
     /// Climate the fleet drives in: the sweep's cells must have this `climate`.
     pub climate: String,
+    /// Model variant of the cells, real-world and type-approval alike
+    /// (default `paper2021`, the 2021 model as published).
+    pub variant: Variant,
     /// Which sweep cells stand for each calendar month.
     pub months: MonthMap,
     /// Share of the kilometres driven by each driver type (`passive`,
@@ -149,6 +153,8 @@ struct RawFleet {
     description: String,
     year: Spanned<i64>,
     climate: Spanned<String>,
+    #[serde(default)]
+    variant: Variant,
     months: Spanned<RawMonths>,
     drivers: SpannedShares,
     terrains: SpannedShares,
@@ -233,12 +239,7 @@ pub fn parse_fleet(text: &str, source_name: &str) -> Result<FleetSpec, FleetErro
     })?;
 
     let name = raw.name.get_ref();
-    let name_ok = !name.is_empty()
-        && !name.starts_with('.')
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'));
-    if !name_ok {
+    if !is_directory_name(name) {
         return Err(cx.err(
             &raw.name.span(),
             "name",
@@ -387,6 +388,7 @@ pub fn parse_fleet(text: &str, source_name: &str) -> Result<FleetSpec, FleetErro
         description: raw.description,
         year,
         climate,
+        variant: raw.variant,
         months,
         drivers,
         terrains,

@@ -30,4 +30,6 @@ pub use grid::{parse_shard, Cell, Grid};
 pub use paths::{ROUTE_FIELDS, TRIP_FIELDS, VEHICLE_FIELDS};
 pub use plan::{expand_report, load_spec, Plan, FULL_CHECK_MAX_CELLS};
 pub use resolve::Resolver;
-pub use spec::{Axis, Compression, OutputSpec, SweepSpec, TimeseriesMode, DEFAULT_SEED};
+pub use spec::{
+    is_directory_name, Axis, Compression, OutputSpec, SweepSpec, TimeseriesMode, DEFAULT_SEED,
+};

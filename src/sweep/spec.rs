@@ -168,6 +168,17 @@ pub(crate) struct Parsed {
     pub spans: Spans,
 }
 
+/// Whether `name` can name an output directory: letters, digits, `.`, `_`,
+/// `-`, not empty and not starting with `.` (no path separators, never
+/// hidden). Sweep and fleet names are directory names.
+pub fn is_directory_name(name: &str) -> bool {
+    !name.is_empty()
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'))
+}
+
 /// Parses the TOML and expands ranges; checks the shape of everything
 /// (not yet the parameter paths and values: see `plan`).
 pub(crate) fn parse(text: &str, source_name: &str, max_values: u64) -> Result<Parsed, SpecError> {
@@ -181,12 +192,7 @@ pub(crate) fn parse(text: &str, source_name: &str, max_values: u64) -> Result<Pa
     })?;
 
     let name = raw.name.get_ref();
-    let name_ok = !name.is_empty()
-        && !name.starts_with('.')
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-'));
-    if !name_ok {
+    if !is_directory_name(name) {
         return Err(SpecError::Invalid {
             at: at(raw.name.span().start),
             field: "name".into(),
