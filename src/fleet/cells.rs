@@ -35,7 +35,7 @@ const REAL_WORLD: &str = "real_world";
 const TYPE_APPROVAL: &str = "type_approval";
 /// Parameters checked once for the whole sweep when they are not axes;
 /// naming them in every missing-cell message would only lengthen it.
-const QUIET: [&str; 2] = ["climate", "conditions"];
+const QUIET: [&str; 3] = ["climate", "conditions", "variant"];
 
 /// A number as the lookups compare it: Rust's shortest round-trip form.
 fn num(x: f64) -> String {
@@ -373,12 +373,20 @@ pub(crate) fn fleet_rates(
             "terrain",
             "climate",
             "conditions",
+            "variant",
         ],
     )?;
     let ta = SweepCells::read(
         ta_dir,
-        &["vehicle", "cycle", "technology_year", "conditions"],
+        &[
+            "vehicle",
+            "cycle",
+            "technology_year",
+            "conditions",
+            "variant",
+        ],
     )?;
+    let variant = spec.variant.name();
 
     let mut real_rates = Vec::with_capacity(spec.classes.len());
     let mut ta_rates = Vec::with_capacity(spec.classes.len());
@@ -412,6 +420,7 @@ pub(crate) fn fleet_rates(
                             ("terrain", terrain.clone()),
                             ("climate", spec.climate.clone()),
                             ("conditions", REAL_WORLD.into()),
+                            ("variant", variant.into()),
                         ])?;
                         kwh_per_km += sd * st * c / 100.0;
                     }
@@ -427,6 +436,7 @@ pub(crate) fn fleet_rates(
                 ("cycle", spec.type_approval.cycle.clone()),
                 ("technology_year", year_text.clone()),
                 ("conditions", TYPE_APPROVAL.into()),
+                ("variant", variant.into()),
             ])?;
             ta_by_year.push(c / 100.0);
         }
@@ -454,6 +464,7 @@ mod tests {
         assert_eq!(get("climate").as_deref(), Some("germany"));
         assert_eq!(get("technology_year").as_deref(), Some("2020"));
         assert_eq!(get("conditions").as_deref(), Some("real_world"));
+        assert_eq!(get("variant").as_deref(), Some("paper2021"));
         assert_eq!(get("month"), None);
     }
 

@@ -82,6 +82,26 @@ fn base_fleet_parses_to_its_values() {
     assert_eq!(f.classes[0].stock, vec![(2020, 100), (2030, 300)]);
     assert_eq!(f.classes[0].total_stock(), 400);
     assert_eq!(f.classes[1].annual_km, 7300.0);
+    assert_eq!(f.variant, crate::sim::Variant::Paper2021);
+}
+
+#[test]
+fn variant_is_parsed_and_checked() {
+    let f = parse(&BASE.replace(
+        "climate = \"germany\"",
+        "climate = \"germany\"\nvariant = \"extended\"",
+    ))
+    .unwrap();
+    assert_eq!(f.variant, crate::sim::Variant::Extended);
+    let e = error_with(
+        "climate = \"germany\"",
+        "climate = \"germany\"\nvariant = \"paper\"",
+    );
+    let FleetError::Toml { at, message } = &e else {
+        panic!("{e}")
+    };
+    assert!(message.contains("paper2021"), "{message}");
+    assert_eq!(at.line(), Some(line_of(BASE, "climate = \"germany\"") + 1));
 }
 
 #[test]
