@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Produces every dataset the notebooks and the Python checks read, under OUT:
 # the reference sweeps, the model curves of both vehicle presets (motor
-# efficiency field and envelope, battery voltage; OUT/curves/<vehicle>/) and,
-# once it exists, the fleet projection.
+# efficiency field and envelope, battery voltage; OUT/curves/<vehicle>/) and
+# the germany-2030 fleet projection (OUT/fleet-germany/fleet/germany-2030/).
 # Usage: scripts/reference-outputs.sh EVSWEEP_BINARY OUT
 set -euo pipefail
 bin="$1"
@@ -17,3 +17,7 @@ cd "$(dirname "$0")/.."
 for vehicle in small_car small_truck; do
     "$bin" curves "$vehicle" --out "$out/curves/$vehicle" > /dev/null
 done
+# The fleet projection over its real-world and type-approval sweeps.
+"$bin" run sweeps/fleet-germany.toml --out "$out" --quiet
+"$bin" run sweeps/fleet-germany-type-approval.toml --out "$out" --quiet
+"$bin" fleet fleets/germany-2030.toml --from "$out/fleet-germany" --quiet
