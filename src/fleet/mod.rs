@@ -5,14 +5,28 @@
 //! their kilometres split over driver types and terrains, which sweep
 //! season (or month) stands for each calendar month, the charging losses
 //! and when charging happens. [`run_fleet_command`] joins it with the
-//! summary of a real-world sweep and of a type-approval sweep and writes
-//! three tables under `<sweep>/fleet/<fleet>/`:
+//! summary of a real-world sweep and of a type-approval sweep (the bench
+//! cells of the same vehicles and technology years) and writes three
+//! tables under `<sweep>/fleet/<fleet>/`, and `fleet.toml`, a copy of the
+//! fleet spec they were made from:
 //!
-//! - `annual.parquet`: per class and a `total` row: stock, vehicle-km,
-//!   battery- and grid-side TWh/a, consumption per 100 km, the same under
-//!   the type-approval figure, and the gap between them;
-//! - `monthly.parquet`: per class and calendar month;
-//! - `hourly.parquet`: the fleet's grid demand for every hour of the year.
+//! - `annual.parquet`, one row per class, then `total`: `class`, `vehicle`
+//!   (null for the total), `stock`, `annual_km_per_vehicle`, `vehicle_km`,
+//!   `battery_twh_per_year`, `grid_twh_per_year`,
+//!   `consumption_kwh_per_100km` (battery side), `grid_kwh_per_100km`,
+//!   `type_approval_kwh_per_100km` (battery side),
+//!   `type_approval_grid_kwh_per_100km`,
+//!   `type_approval_battery_twh_per_year`, `type_approval_grid_twh_per_year`,
+//!   `gap_frac` ((real − type approval) / type approval),
+//!   `charging_efficiency_frac`;
+//! - `monthly.parquet`, one row per class and calendar month: `class`,
+//!   `vehicle`, `month` (1–12), `days`, `sweep_value` (the season or month
+//!   used), `vehicle_km`, `battery_gwh`, `grid_gwh`,
+//!   `consumption_kwh_per_100km`;
+//! - `hourly.parquet`, one row per hour of the year: `hour_of_year`
+//!   (0-based), `month`, `day_of_year` (1-based), `weekday` (0 = Monday),
+//!   `hour` (0–23), `grid_demand_mw` (the mean over the hour, so its sum
+//!   over the year is the grid-side energy in MWh).
 //!
 //! Energies: "battery side" is the stored energy the sweep reports
 //! (`consumption_kwh_per_100km`, MODEL.md §12); "grid side" is battery side
