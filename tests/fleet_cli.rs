@@ -423,3 +423,29 @@ fn output_that_cannot_be_written_fails_with_exit_1() {
     let hourly = read_parquet(&s.root.join("elsewhere/hourly.parquet"));
     assert_eq!(hourly.num_rows(), 8760);
 }
+
+#[test]
+fn sweep_that_varies_another_axis_is_refused_as_ambiguous() {
+    let s = Setup::new();
+    let payloads = SWEEP
+        .replace("name = \"fl\"", "name = \"fl-payload\"")
+        .replace(
+            "terrain = [\"flat\", \"hilly\"]",
+            "terrain = [\"flat\", \"hilly\"]\n\"vehicle.mass.payload_kg\" = [0.0, 400.0]",
+        );
+    fs::write(s.root.join("fl-payload.toml"), payloads).unwrap();
+    run_ok(
+        &s.root,
+        &["run", "fl-payload.toml", "--out", "out", "--quiet"],
+    );
+    fs::write(s.root.join("two.toml"), FLEET).unwrap();
+    let out = evsweep(&s.root, &["fleet", "two.toml", "--from", "out/fl-payload"]);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("2 cells match vehicle=small_car technology_year=2020 season=winter")
+            && e.contains("vehicle.mass.payload_kg"),
+        "{e}"
+    );
+    assert!(!s.out.join("fl-payload/fleet").exists());
+}
