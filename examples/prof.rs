@@ -4,6 +4,11 @@
 //!   passive small-car trip N times (default 3000) with a fixed heating
 //!   strategy (preheat) or `auto`, and prints the time per trip. Made for
 //!   `perf record -g` and `valgrind --tool=callgrind` (use a small N there).
+//! - `cargo run --release --example prof -- time [REPS]`: times each benchmark
+//!   trip (both vehicles × three drivers, winter, flat; preheat and auto)
+//!   REPS times (default 200) and prints the minimum and median time per
+//!   trip and the simulated vehicle-seconds per second at the minimum. The
+//!   minimum is the figure least disturbed by other load on the machine.
 //! - `cargo run --release --example prof -- compare`: prints, for the 36 cells
 //!   of `sweeps/paper-2021.toml` × both variants × every heating strategy,
 //!   the battery energy and a few other summary values with full precision,
@@ -20,6 +25,10 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.first().map(String::as_str) == Some("compare") {
         compare();
+        return;
+    }
+    if args.first().map(String::as_str) == Some("time") {
+        time(args.get(1).and_then(|a| a.parse().ok()).unwrap_or(200));
         return;
     }
     let n: u32 = args.first().and_then(|a| a.parse().ok()).unwrap_or(3000);
@@ -89,4 +98,56 @@ fn compare() {
             }
         }
     }
+}
+
+fn time(reps: usize) {
+    let mut fixed_total = 0.0;
+    let mut auto_total = 0.0;
+    for vehicle in ["small_car", "small_truck"] {
+        for driver in [Driver::Passive, Driver::Standard, Driver::Aggressive] {
+            let mut mins = [0.0; 2];
+            for (i, heating) in [HeatingStrategy::Preheat, HeatingStrategy::Auto]
+                .into_iter()
+                .enumerate()
+            {
+                let c = TripConfig {
+                    vehicle: vehicle.into(),
+                    driver,
+                    season: Season::Winter,
+                    terrain: TerrainKind::Flat,
+                    heating,
+                    ..TripConfig::default()
+                };
+                let t = c.resolve(Path::new("."), None).expect("trip resolves");
+                let mut times: Vec<f64> = (0..reps)
+                    .map(|_| {
+                        let t0 = std::time::Instant::now();
+                        let s = run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord);
+                        std::hint::black_box(s);
+                        t0.elapsed().as_secs_f64()
+                    })
+                    .collect();
+                times.sort_by(f64::total_cmp);
+                let (min, med) = (times[0], times[times.len() / 2]);
+                mins[i] = min;
+                println!(
+                    "{vehicle:<11} {driver:<10?} {:<7} steps {:>5}  min {:>7.1} us  median {:>7.1} us  {:>6.1} M veh-s/s",
+                    heating.name(),
+                    t.route.steps(),
+                    min * 1e6,
+                    med * 1e6,
+                    t.route.steps() as f64 / min / 1e6
+                );
+            }
+            fixed_total += mins[0];
+            auto_total += mins[1];
+            println!("{:>40} auto/fixed {:.2}", "", mins[1] / mins[0]);
+        }
+    }
+    println!(
+        "sum of minima: fixed {:.1} us, auto {:.1} us, ratio {:.2}",
+        fixed_total * 1e6,
+        auto_total * 1e6,
+        auto_total / fixed_total
+    );
 }

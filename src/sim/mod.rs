@@ -847,8 +847,10 @@ pub fn run_trip<R: Recorder>(
             best = Some((h, s));
         }
     }
-    // `candidates` has at least two entries, so `best` is set.
-    let (h, s) = best.unwrap_or((Heat::None, simulate(v, route, c, Heat::None, &mut NoRecord)));
+    // `candidates` has at least two entries, so `best` is set; the fallback
+    // is lazy (an eager `unwrap_or` argument would simulate a third time).
+    let (h, s) =
+        best.unwrap_or_else(|| (Heat::None, simulate(v, route, c, Heat::None, &mut NoRecord)));
     if R::ACTIVE {
         simulate(v, route, c, h, rec)
     } else {
