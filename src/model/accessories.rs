@@ -71,6 +71,20 @@ pub struct AccessoryPower {
     pub blower_w: f64,
 }
 
+impl std::ops::AddAssign for AccessoryPower {
+    /// Adds each load (for sums over steps).
+    #[inline]
+    fn add_assign(&mut self, p: Self) {
+        self.air_conditioning_w += p.air_conditioning_w;
+        self.seat_heating_w += p.seat_heating_w;
+        self.instruments_w += p.instruments_w;
+        self.lighting_w += p.lighting_w;
+        self.servo_steering_w += p.servo_steering_w;
+        self.cabin_heating_w += p.cabin_heating_w;
+        self.blower_w += p.blower_w;
+    }
+}
+
 impl AccessoryPower {
     /// Sum of all accessory loads, W.
     #[inline]
@@ -99,13 +113,14 @@ pub struct Accessories {
 /// Air-conditioning scaling: 0.25 at ≤ 20 °C rising linearly to 1.00 at ≥ 35 °C.
 #[inline]
 pub fn ac_scale(ambient_c: f64) -> f64 {
-    0.25 + 0.75 * ((ambient_c - 20.0) / 15.0).clamp(0.0, 1.0)
+    // Multiplying by the reciprocal (folded at compile time) spares a division.
+    0.25 + 0.75 * ((ambient_c - 20.0) * (1.0 / 15.0)).clamp(0.0, 1.0)
 }
 
 /// Seat-heating scaling: 1.00 at ≤ 0 °C falling linearly to 0 at ≥ 25 °C.
 #[inline]
 pub fn seat_scale(ambient_c: f64) -> f64 {
-    (1.0 - ambient_c / 25.0).clamp(0.0, 1.0)
+    (1.0 - ambient_c * (1.0 / 25.0)).clamp(0.0, 1.0)
 }
 
 /// Heat-pump COP at ambient temperature: linear 1.5 at −10 °C to 3.0 at

@@ -59,12 +59,7 @@ impl VoltageParams {
     /// `v = f1·exp(−((c+p5)/(p6·f2) − 1)^p7) + p10/(c + p5 + p8·f2)^p9`.
     #[inline]
     pub fn voltage(&self, c: f64, temp_c: f64) -> f64 {
-        let (f1, f2) = if temp_c < self.t0_c {
-            let x = (temp_c - self.t0_c) / self.t0_c;
-            (self.p1 * (1.0 + self.p2 * x), self.p3 * (1.0 + self.p4 * x))
-        } else {
-            (self.p1, self.p3)
-        };
+        let (f1, f2) = self.f1_f2(temp_c);
         let inner = (c + self.p5) / (self.p6 * f2) - 1.0;
         let base = c + self.p5 + self.p8 * f2;
         // p9 = 1.5 in the source: x^1.5 = x·√x is exact and much cheaper than powf.
@@ -74,6 +69,81 @@ impl VoltageParams {
             base.powf(self.p9)
         };
         f1 * (-inner.powi(self.p7)).exp() + self.p10 / tail
+    }
+
+    /// The temperature factors `(f1, f2)` at `temp_c`, saturating at T0.
+    #[inline]
+    fn f1_f2(&self, temp_c: f64) -> (f64, f64) {
+        if temp_c < self.t0_c {
+            let x = (temp_c - self.t0_c) / self.t0_c;
+            (self.p1 * (1.0 + self.p2 * x), self.p3 * (1.0 + self.p4 * x))
+        } else {
+            (self.p1, self.p3)
+        }
+    }
+
+    /// [`VoltageParams::voltage`] at battery temperature `temp_c`, rearranged
+    /// for the step loop, where the voltage of the stored energy `E` is on
+    /// the critical path (energy → voltage → debit → energy):
+    /// with `c = 1 − E/E_rated` both `(c + p5)/(p6·f2) − 1` and
+    /// `c + p5 + p8·f2` are affine in `E`, so their coefficients are
+    /// computed here, once per temperature, and [`VoltageCurve::at_energy`]
+    /// needs one multiply-add each instead of two divisions. Equal to
+    /// `voltage` up to rounding (a few ulps).
+    #[inline]
+    pub fn curve(&self, temp_c: f64, rated_j: f64) -> VoltageCurve {
+        let (f1, f2) = self.f1_f2(temp_c);
+        let per_j = 1.0 / rated_j;
+        let k = 1.0 / (self.p6 * f2);
+        VoltageCurve {
+            inner_per_j: -per_j * k,
+            inner_0: (1.0 + self.p5) * k - 1.0,
+            base_per_j: -per_j,
+            base_0: 1.0 + self.p5 + self.p8 * f2,
+            f1,
+            // Validated odd and >= 1 (`Battery::new`); default-built
+            // parameters carry 15.
+            p7: self.p7.unsigned_abs(),
+            p9: self.p9,
+            p10: self.p10,
+        }
+    }
+}
+
+/// The voltage model at one temperature, as a function of the stored energy
+/// (see [`VoltageParams::curve`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VoltageCurve {
+    /// d(inner)/dE, 1/J, where inner = (c + p5)/(p6·f2) − 1.
+    inner_per_j: f64,
+    /// inner at E = 0.
+    inner_0: f64,
+    /// d(base)/dE, 1/J, where base = c + p5 + p8·f2.
+    base_per_j: f64,
+    /// base at E = 0.
+    base_0: f64,
+    /// f1 at this temperature.
+    f1: f64,
+    /// p7.
+    p7: u32,
+    /// p9.
+    p9: f64,
+    /// p10.
+    p10: f64,
+}
+
+impl VoltageCurve {
+    /// Normalised voltage at stored energy `stored_j`, J.
+    #[inline(always)]
+    pub fn at_energy(&self, stored_j: f64) -> f64 {
+        let inner = stored_j * self.inner_per_j + self.inner_0;
+        let base = stored_j * self.base_per_j + self.base_0;
+        let tail = if self.p9 == 1.5 {
+            base * base.sqrt()
+        } else {
+            base.powf(self.p9)
+        };
+        self.f1 * super::math::exp(-super::math::powi(inner, self.p7)) + self.p10 / tail
     }
 }
 
@@ -322,6 +392,26 @@ pub(crate) mod tests {
         // by hand at c = 0.5, 20 °C: 0.9·exp(−(0.55/0.565 − 1)^15) + 0.2/2.245^1.5
         let hand = 0.9 * (-(0.55_f64 / 0.565 - 1.0).powi(15)).exp() + 0.2 / 2.245_f64.powf(1.5);
         assert_relative_eq!(v.voltage(0.5, 20.0), hand, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn curve_matches_the_voltage_model() {
+        let v = VoltageParams::default();
+        let rated = 60.0 * 3.6e6;
+        for t in [-25.0, -10.0, 0.0, 7.5, 19.9, 20.0, 35.0] {
+            let curve = v.curve(t, rated);
+            for i in 0..=900 {
+                let c = 0.05 + 0.9 * f64::from(i) / 900.0;
+                let e = (1.0 - c) * rated;
+                let (want, got) = (v.voltage(1.0 - e / rated, t), curve.at_energy(e));
+                // Rounding only: a few ulps, up to ~1e-14 where the 15th power
+                // amplifies the rounding of `inner` (deep discharge, cold).
+                assert!(
+                    (got - want).abs() <= 2e-14 * want,
+                    "T {t}, c {c}: {got} vs {want}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -10,6 +10,7 @@ pub mod battery;
 pub mod driveline;
 pub mod forces;
 pub mod inverter;
+pub(crate) mod math;
 pub mod motor;
 pub mod terrain;
 pub mod tire;

@@ -62,7 +62,8 @@ pub fn cold_shape(temp_c: f64, t_ref_c: f64) -> f64 {
     if temp_c >= t_ref_c {
         0.0
     } else {
-        (((t_ref_c - temp_c) / t_ref_c).exp() - 1.0) / (E - 1.0)
+        // `math::exp`: within an ulp of libm, cheaper near 0 (a warm tire).
+        (super::math::exp((t_ref_c - temp_c) / t_ref_c) - 1.0) * (1.0 / (E - 1.0))
     }
 }
 
