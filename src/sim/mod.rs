@@ -10,16 +10,15 @@ pub mod config;
 pub mod record;
 pub mod summary;
 
+mod kernel;
+
 use crate::climate::{Climate, Daylight};
 use crate::cycles::Cycle;
-use crate::model::accessories::{Accessories, AccessoryPower};
-use crate::model::forces::{
-    air_density_kgpm3, drag_force_n, grade_force_n, inertia_force_n, rolling_force_n,
-};
 use crate::model::terrain::ElevationProfile;
-use crate::model::tire::{rolling_coefficient, weather_tire_step_c, Surface};
+use crate::model::tire::Surface;
 use crate::model::vehicle::Vehicle;
-use record::{NoRecord, Recorder, StepRecord};
+use kernel::{Lane, Plant, RouteSums, Series};
+use record::Recorder;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use summary::{TripStatus, TripSummary};
@@ -219,174 +218,13 @@ pub enum Heat {
 }
 
 impl Heat {
-    fn name(self) -> &'static str {
+    /// Name as in the summary's `heating_strategy`.
+    pub fn name(self) -> &'static str {
         match self {
             Heat::None => "none",
             Heat::Preheat(_) => "preheat",
             Heat::EnRoute => "en_route",
         }
-    }
-}
-
-/// Result of driving one step at a given acceleration.
-#[derive(Debug, Clone, Copy, Default)]
-struct DriveStep {
-    a: f64,
-    v1: f64,
-    v_avg: f64,
-    ds: f64,
-    h1: f64,
-    sin_a: f64,
-    f_air: f64,
-    f_roll: f64,
-    f_grade: f64,
-    f_in: f64,
-    p_wheel: f64,
-    omega: f64,
-    torque: f64,
-    p_el: f64,
-    p_dc: f64,
-    friction_w: f64,
-    feasible: bool,
-}
-
-/// Constants of one simulation, derived once from vehicle and conditions.
-struct Plant<'a> {
-    v: &'a Vehicle,
-    route: &'a Route,
-    dt: f64,
-    m: f64,
-    m_frot: f64,
-    c_warm: f64,
-    rho_flat: Option<f64>,
-    base_alt: f64,
-    wind: f64,
-    rho_temp: bool,
-    flat: bool,
-}
-
-impl Plant<'_> {
-    /// Drives one step from speed `v0` at position `s0` (elevation `h0`) with
-    /// acceleration `a`. `p_other_w`: other DC loads; `charge_allow_w`: the
-    /// most the battery may take (positive).
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn drive(
-        &self,
-        v0: f64,
-        a: f64,
-        s0: f64,
-        h0: f64,
-        c_r: f64,
-        ambient_c: f64,
-        p_other_w: f64,
-        charge_allow_w: f64,
-    ) -> DriveStep {
-        let dt = self.dt;
-        let v1 = (v0 + a * dt).max(0.0);
-        let a = (v1 - v0) / dt;
-        let v_avg = 0.5 * (v0 + v1);
-        let ds = v_avg * dt;
-        let (h1, sin_a) = if self.flat || ds <= 0.0 {
-            (h0, 0.0)
-        } else {
-            let h1 = self.route.profile.elevation_m(s0 + ds);
-            (h1, ((h1 - h0) / ds).clamp(-1.0, 1.0))
-        };
-        let cos_a = (1.0 - sin_a * sin_a).sqrt();
-        let rho = match self.rho_flat {
-            Some(r) => r,
-            None => air_density_kgpm3(self.base_alt + 0.5 * (h0 + h1), ambient_c, self.rho_temp),
-        };
-        let v = self.v;
-        let f_air = drag_force_n(v.drag_coefficient, v.frontal_area_m2, rho, v_avg, self.wind);
-        let f_roll = if v_avg > 0.0 {
-            rolling_force_n(c_r, self.m, cos_a)
-        } else {
-            0.0
-        };
-        let f_grade = grade_force_n(self.m, sin_a);
-        let f_in = inertia_force_n(self.m, v.rotating_mass_factor, a);
-        let p_wheel = (f_air + f_roll + f_grade + f_in) * v_avg;
-        let omega = v.driveline.motor_speed_radps(v_avg);
-        let mut s = DriveStep {
-            a,
-            v1,
-            v_avg,
-            ds,
-            h1,
-            sin_a,
-            f_air,
-            f_roll,
-            f_grade,
-            f_in,
-            p_wheel,
-            omega,
-            feasible: true,
-            ..Default::default()
-        };
-        if p_wheel > 0.0 {
-            let torque = v.driveline.shaft_power_w(p_wheel) / omega;
-            let p_el = v.motor.electrical_power_w(torque, omega);
-            let p_dc = v.inverter.dc_power_w(p_el);
-            s.torque = torque;
-            s.p_el = p_el;
-            s.p_dc = p_dc;
-            s.feasible = omega <= v.motor.max_speed_radps()
-                && torque <= v.motor.max_torque_nm(omega)
-                && p_dc <= v.inverter.peak_power_w
-                && p_dc + p_other_w <= v.battery.max_discharge_w;
-        } else if p_wheel < 0.0 {
-            // Recuperation first, within the generator's torque limit ...
-            let mut torque =
-                (v.driveline.shaft_power_w(p_wheel) / omega).max(-v.motor.max_torque_nm(omega));
-            let mut p_el = v.motor.electrical_power_w(torque, omega);
-            if p_el >= 0.0 {
-                // Slow, light braking: the losses would exceed the braking
-                // power, so the generator stays off (MODEL.md §1).
-                torque = 0.0;
-                p_el = 0.0;
-            }
-            let mut p_dc = v.inverter.dc_power_w(p_el);
-            // ... and within the inverter's peak and the battery's charge limit
-            // (net of the other loads, which regeneration feeds first).
-            let p_dc_min = -(v.inverter.peak_power_w.min(charge_allow_w + p_other_w));
-            if p_dc < p_dc_min {
-                if p_dc_min >= 0.0 {
-                    torque = 0.0;
-                    p_el = 0.0;
-                    p_dc = 0.0;
-                } else {
-                    // P_dc(T) is continuous with P_dc(0) = 0 > p_dc_min: bisect on torque.
-                    let (mut lo, mut hi) = (torque, 0.0);
-                    for _ in 0..48 {
-                        let mid = 0.5 * (lo + hi);
-                        let pdc = v
-                            .inverter
-                            .dc_power_w(v.motor.electrical_power_w(mid, omega));
-                        if pdc < p_dc_min {
-                            lo = mid;
-                        } else {
-                            hi = mid;
-                        }
-                    }
-                    torque = hi;
-                    p_el = v.motor.electrical_power_w(torque, omega);
-                    p_dc = v.inverter.dc_power_w(p_el);
-                    if p_el >= 0.0 {
-                        torque = 0.0;
-                        p_el = 0.0;
-                        p_dc = 0.0;
-                    }
-                }
-            }
-            s.torque = torque;
-            s.p_el = p_el;
-            s.p_dc = p_dc;
-            // Friction brakes take the rest: wheel power minus what the generator absorbed.
-            s.friction_w = -(p_wheel - torque * omega / v.driveline.efficiency);
-        }
-        s
     }
 }
 
@@ -398,259 +236,38 @@ pub fn simulate<R: Recorder>(
     heat: Heat,
     rec: &mut R,
 ) -> TripSummary {
-    let dt = route.dt_s;
+    let plant = Plant::new(v, route, c);
+    simulate_with(&plant, &Series::new(v, route, c), heat, rec)
+}
+
+/// [`simulate`] with the plant and series built.
+fn simulate_with<R: Recorder>(p: &Plant, s: &Series, heat: Heat, rec: &mut R) -> TripSummary {
+    let mut lane = Lane::new(p, heat);
+    kernel::run_alone(p, s, &mut lane, rec);
+    summarize(p, &lane, &kernel::route_sums(p, s, lane.steps))
+}
+
+/// Net stored energy a lane took from the battery, kWh.
+fn net_kwh(p: &Plant, lane: &Lane) -> f64 {
+    (p.c.start_soc * p.v.battery.rated_j - lane.e) * (1.0 / 3.6e6)
+}
+
+/// The summary of a finished lane; `sums` over its steps.
+fn summarize(p: &Plant, lane: &Lane, sums: &RouteSums) -> TripSummary {
+    let (v, route, c) = (p.v, p.route, p.c);
     let b = &v.battery;
-    let flat = route.profile.length_m() == 0.0
-        && route.profile.elevation_m(0.0) == 0.0
-        && route.profile.net_rise_m() == 0.0;
-    let plant = Plant {
-        v,
-        route,
-        dt,
-        m: v.mass_kg,
-        m_frot: v.mass_kg * v.rotating_mass_factor,
-        c_warm: v.tire.c_warm(c.surface),
-        rho_flat: if flat && !c.air_density_uses_temperature {
-            Some(air_density_kgpm3(c.base_altitude_m, 15.0, false))
-        } else {
-            None
-        },
-        base_alt: c.base_altitude_m,
-        wind: c.head_wind_mps,
-        rho_temp: c.air_density_uses_temperature,
-        flat,
-    };
-    let accessories = if c.accessories_on {
-        // Ratings were validated when the vehicle was built.
-        Accessories::new(
-            &v.accessories,
-            c.extensions.cabin_climate.then_some(&v.cabin),
-        )
-        .unwrap_or_else(|_| Accessories::off())
-    } else {
-        Accessories::off()
-    };
-    let t0_c = b.voltage.t0_c;
-    let e_min = b.soc_min * b.rated_j;
-    let e_max = b.soc_max * b.rated_j;
-    let mut e = c.start_soc * b.rated_j;
-    let t_dep = route.departure_ambient_c;
-    let mut t_batt = c.battery_start_c.unwrap_or(t_dep);
-    let tire0 = if c.warm_tires { v.tire.t_end_c } else { t_dep };
-    let mut t_tire = tire0;
-    let tire_decay = (-dt / v.tire.tau_s).exp();
-
-    // Accumulators, J (or J of stored energy).
-    let mut acc = Acc::default();
-    let mut preheat_k = 0.0;
-    if let Heat::Preheat(dk) = heat {
-        let q = b.preheat_energy_j(dk);
-        // Drawn from the battery before departure at its (cold) voltage.
-        let debit = b.stored_debit_j(q, 1.0, b.voltage.voltage(1.0 - e / b.rated_j, t_batt));
-        e -= debit;
-        acc.heat_stored += debit;
-        acc.heating_dc += q;
-        acc.dis_dc += q;
-        acc.dis_stored += debit;
-        t_batt += dk;
-        preheat_k = dk;
-    }
-    let start_soc = e / b.rated_j;
-    let start_batt_c = t_batt;
-    let mut heater_on = matches!(heat, Heat::EnRoute) && t_batt < t0_c;
-    let mut max_t_batt = t_batt;
-
-    let n = route.steps();
-    let mut vel = route.target_mps[0];
-    let mut s_pos = 0.0;
-    let mut h0 = route.profile.elevation_m(0.0);
-    let mut status = TripStatus::Completed;
-    let mut steps = 0u64;
-    let mut aux_sum = AccessoryPower::default();
-
-    for k in 0..n {
-        let amb = route.ambient_c[k];
-        let aux = accessories.power(amb, route.daylight[k]);
-        let aux_w = aux.total_w();
-        let heater_w = if heater_on { b.heater_w } else { 0.0 };
-        let p_other = aux_w + heater_w;
-        let c_r = rolling_coefficient(plant.c_warm, v.tire.k_cold, t_tire, v.tire.t_ref_c);
-        let volt = b.voltage.voltage(1.0 - e / b.rated_j, t_batt);
-        let charge_allow = b
-            .max_charge_w
-            .min(((e_max - e) * volt / (b.eta_charge * dt)).max(0.0));
-        let target = route.target_mps[k + 1];
-        let a_dem = (target - vel) / dt;
-        let mut st = plant.drive(vel, a_dem, s_pos, h0, c_r, amb, p_other, charge_allow);
-        if !st.feasible {
-            // Trace miss: accelerate at the limit (the largest feasible a).
-            acc.miss_steps += 1;
-            let resist = drag_force_n(
-                v.drag_coefficient,
-                v.frontal_area_m2,
-                plant.rho_flat.unwrap_or(1.2),
-                vel,
-                plant.wind,
-            ) + rolling_force_n(c_r, plant.m, 1.0);
-            let a_zero = -(resist + grade_force_n(plant.m, st.sin_a)) / plant.m_frot;
-            let mut lo = a_zero.max(-vel / dt).min(a_dem);
-            let mut lo_step = plant.drive(vel, lo, s_pos, h0, c_r, amb, p_other, charge_allow);
-            if !lo_step.feasible {
-                lo = -vel / dt;
-                lo_step = plant.drive(vel, lo, s_pos, h0, c_r, amb, p_other, charge_allow);
-            }
-            if !lo_step.feasible {
-                // Not even coasting to a stop is possible: the battery cannot
-                // meet the demand (e.g. its loads exceed its power limit).
-                status = TripStatus::BatteryEmpty;
-                break;
-            }
-            let mut hi = a_dem;
-            for _ in 0..40 {
-                let mid = 0.5 * (lo + hi);
-                let m = plant.drive(vel, mid, s_pos, h0, c_r, amb, p_other, charge_allow);
-                if m.feasible {
-                    lo = mid;
-                    lo_step = m;
-                } else {
-                    hi = mid;
-                }
-            }
-            st = lo_step;
-        }
-        let mut p_batt = st.p_dc + p_other;
-        // Battery thermal model, explicit over the step from the start state.
-        let cap = b.heat_capacity_jpk;
-        let q_in = b.heat_w(p_batt) + heater_w - b.conductance_wpk * (t_batt - amb);
-        let mut t_next = t_batt + q_in * dt / cap;
-        let mut cool_w = 0.0;
-        if c.extensions.battery_thermal_management && t_next > b.cooling_threshold_c {
-            let removed_w = (t_next - b.cooling_threshold_c) * cap / dt;
-            t_next = b.cooling_threshold_c;
-            cool_w = removed_w / b.cooling_cop;
-            p_batt += cool_w;
-        }
-        let debit = b.stored_debit_j(p_batt, dt, volt);
-        if e - debit < e_min {
-            status = TripStatus::BatteryEmpty;
-            break;
-        }
-        e -= debit;
-        steps += 1;
-
-        // Attribution: the step as it would have been without regeneration.
-        let p_trac_pos = st.p_dc.max(0.0);
-        let p_thermal = heater_w + cool_w;
-        let p_norec = p_trac_pos + aux_w + p_thermal;
-        let d_norec = if p_norec > 0.0 {
-            b.stored_debit_j(p_norec, dt, volt)
-        } else {
-            0.0
-        };
-        acc.recuperated += d_norec - debit;
-        if p_norec > 0.0 {
-            let per_w = d_norec / p_norec;
-            acc.aux_stored += aux_w * per_w;
-            acc.heat_stored += p_thermal * per_w;
-            if p_trac_pos > 0.0 {
-                let trac = p_trac_pos * per_w;
-                let pa = (st.f_air * st.v_avg).max(0.0);
-                let pr = (st.f_roll * st.v_avg).max(0.0);
-                let pg = (st.f_grade * st.v_avg).max(0.0);
-                let pi = (st.f_in * st.v_avg).max(0.0);
-                let sum = pa + pr + pg + pi;
-                if sum > 0.0 {
-                    let f = trac / sum;
-                    acc.trac_air += pa * f;
-                    acc.trac_roll += pr * f;
-                    acc.trac_grade += pg * f;
-                    acc.trac_inertia += pi * f;
-                }
-            }
-        }
-        if p_batt >= 0.0 {
-            acc.dis_dc += p_batt * dt;
-            acc.dis_stored += debit;
-        } else {
-            acc.into_battery += -debit;
-        }
-        acc.drive_dc += st.p_dc * dt;
-        acc.pos_wheel += st.p_wheel.max(0.0) * dt;
-        acc.neg_wheel += (-st.p_wheel).max(0.0) * dt;
-        acc.w_air += st.f_air * st.v_avg * dt;
-        acc.w_roll += st.f_roll * st.v_avg * dt;
-        acc.w_grade += st.f_grade * st.v_avg * dt;
-        acc.w_inertia += st.f_in * st.v_avg * dt;
-        acc.friction += st.friction_w * dt;
-        acc.heating_dc += heater_w * dt;
-        acc.cooling_dc += cool_w * dt;
-        acc.ambient += amb;
-        acc.target_dist += 0.5 * (route.target_mps[k] + target) * dt;
-        acc.shortfall = acc.shortfall.max(target - st.v1);
-        aux_sum.air_conditioning_w += aux.air_conditioning_w;
-        aux_sum.seat_heating_w += aux.seat_heating_w;
-        aux_sum.instruments_w += aux.instruments_w;
-        aux_sum.lighting_w += aux.lighting_w;
-        aux_sum.servo_steering_w += aux.servo_steering_w;
-        aux_sum.cabin_heating_w += aux.cabin_heating_w;
-        aux_sum.blower_w += aux.blower_w;
-
-        if R::ACTIVE {
-            rec.record(&StepRecord {
-                time_s: (k + 1) as f64 * dt,
-                target_speed_mps: target,
-                speed_mps: st.v1,
-                accel_mps2: st.a,
-                position_m: s_pos + st.ds,
-                elevation_m: st.h1,
-                grade_frac: st.sin_a,
-                ambient_c: amb,
-                tire_c: t_tire,
-                battery_c: t_batt,
-                c_r,
-                f_air_n: st.f_air,
-                f_roll_n: st.f_roll,
-                f_grade_n: st.f_grade,
-                f_inertia_n: st.f_in,
-                wheel_power_w: st.p_wheel,
-                motor_speed_radps: st.omega,
-                motor_torque_nm: st.torque,
-                motor_efficiency: v.motor.efficiency(st.torque, st.omega),
-                motor_electrical_w: st.p_el,
-                drive_dc_w: st.p_dc,
-                accessory_w: aux_w,
-                heater_w: p_thermal,
-                battery_w: p_batt,
-                voltage_norm: volt,
-                soc: e / b.rated_j,
-                brake_friction_w: st.friction_w,
-            });
-        }
-
-        // Advance the state.
-        t_batt = t_next;
-        max_t_batt = max_t_batt.max(t_batt);
-        heater_on = heater_on && t_batt < t0_c;
-        t_tire = if c.warm_tires {
-            t_tire
-        } else if c.extensions.weather_tire_temperature {
-            weather_tire_step_c(
-                t_tire,
-                amb,
-                v.tire.running_rise_k,
-                st.v_avg > 0.0,
-                tire_decay,
-            )
-        } else {
-            // Closed form in time since departure, as in the source; the
-            // recurrence T_{k+1} = T_end + (T_k − T_end)·e^{−dt/t0} is exact.
-            v.tire.t_end_c + (t_tire - v.tire.t_end_c) * tire_decay
-        };
-        vel = st.v1;
-        s_pos += st.ds;
-        h0 = st.h1;
-    }
-
+    let dt = p.dt;
+    let acc = &lane.acc;
+    let (e, steps, status, heat, preheat_k) =
+        (lane.e, lane.steps, lane.status, lane.heat, lane.preheat_k);
+    let (start_soc, start_batt_c, max_t_batt, s_pos) = (
+        lane.start_soc,
+        lane.start_batt_c,
+        lane.max_t_batt,
+        lane.s_pos,
+    );
+    debug_assert_eq!(sums.steps, steps);
+    let aux_sum = &sums.aux;
     let kwh = 1.0 / 3.6e6;
     let net_kwh = (c.start_soc * b.rated_j - e) * kwh;
     let dist_m = s_pos;
@@ -688,7 +305,7 @@ pub fn simulate<R: Recorder>(
         steps,
         dt_s: dt,
         distance_km: dist_m / 1e3,
-        target_distance_km: acc.target_dist / 1e3,
+        target_distance_km: sums.target_dist / 1e3,
         duration_s,
         mass_kg: v.mass_kg,
         battery_energy_kwh: net_kwh,
@@ -704,13 +321,13 @@ pub fn simulate<R: Recorder>(
         recuperated_kwh: acc.recuperated * kwh,
         energy_into_battery_kwh: acc.into_battery * kwh,
         recuperation_factor: if acc.neg_wheel > 0.0 {
-            acc.recuperated / acc.neg_wheel
+            acc.recuperated / (acc.neg_wheel * dt)
         } else {
             0.0
         },
         energy_without_recuperation_kwh: without * kwh,
         battery_efficiency: if acc.dis_stored > 0.0 {
-            acc.dis_dc / acc.dis_stored
+            (lane.preheat_j + acc.dis_dc * dt) / acc.dis_stored
         } else {
             0.0
         },
@@ -740,55 +357,27 @@ pub fn simulate<R: Recorder>(
         accessories_dc_kwh: aux_sum.total_w() * dt * kwh,
         heating_strategy: heat.name(),
         preheat_k,
-        heating_dc_kwh: acc.heating_dc * kwh,
-        cooling_dc_kwh: acc.cooling_dc * kwh,
+        heating_dc_kwh: (lane.preheat_j + acc.heating_dc * dt) * kwh,
+        cooling_dc_kwh: acc.cooling_dc * dt * kwh,
         max_speed_shortfall_kmh: acc.shortfall.max(0.0) * 3.6,
-        distance_lost_km: (acc.target_dist - dist_m) / 1e3,
+        distance_lost_km: (sums.target_dist - dist_m) / 1e3,
         trace_miss_steps: acc.miss_steps,
         mean_ambient_c: if steps > 0 {
-            acc.ambient / steps as f64
+            sums.ambient / steps as f64
         } else {
             route.departure_ambient_c
         },
         start_battery_c: start_batt_c,
         max_battery_c: max_t_batt,
-        positive_wheel_kwh: acc.pos_wheel * kwh,
-        negative_wheel_kwh: acc.neg_wheel * kwh,
-        work_air_kwh: acc.w_air * kwh,
-        work_rolling_kwh: acc.w_roll * kwh,
-        work_gravity_kwh: acc.w_grade * kwh,
-        work_inertia_kwh: acc.w_inertia * kwh,
-        brake_friction_kwh: acc.friction * kwh,
-        drive_dc_kwh: acc.drive_dc * kwh,
+        positive_wheel_kwh: acc.pos_wheel * dt * kwh,
+        negative_wheel_kwh: acc.neg_wheel * dt * kwh,
+        work_air_kwh: acc.w_air * dt * kwh,
+        work_rolling_kwh: acc.w_roll * dt * kwh,
+        work_gravity_kwh: acc.w_grade * dt * kwh,
+        work_inertia_kwh: acc.w_inertia * dt * kwh,
+        brake_friction_kwh: acc.friction * dt * kwh,
+        drive_dc_kwh: acc.drive_dc * dt * kwh,
     }
-}
-
-#[derive(Debug, Default)]
-struct Acc {
-    trac_air: f64,
-    trac_roll: f64,
-    trac_grade: f64,
-    trac_inertia: f64,
-    aux_stored: f64,
-    heat_stored: f64,
-    recuperated: f64,
-    into_battery: f64,
-    dis_dc: f64,
-    dis_stored: f64,
-    drive_dc: f64,
-    pos_wheel: f64,
-    neg_wheel: f64,
-    w_air: f64,
-    w_roll: f64,
-    w_grade: f64,
-    w_inertia: f64,
-    friction: f64,
-    heating_dc: f64,
-    cooling_dc: f64,
-    ambient: f64,
-    target_dist: f64,
-    shortfall: f64,
-    miss_steps: u64,
 }
 
 /// The heating candidates a strategy compares, given the battery's
@@ -822,6 +411,9 @@ pub fn heating_candidates(strategy: HeatingStrategy, t_batt_c: f64, v: &Vehicle)
 /// Runs the trip with the conditions' heating strategy: simulates every
 /// candidate, keeps the one that consumes the least stored energy (a
 /// completed trip beats one that ran empty), and records only that one.
+///
+/// Several candidates share one drive-side pass (see `kernel`); each gets
+/// the summary it would get simulated alone, bit for bit.
 pub fn run_trip<R: Recorder>(
     v: &Vehicle,
     route: &Route,
@@ -830,30 +422,113 @@ pub fn run_trip<R: Recorder>(
 ) -> TripSummary {
     let t_batt = c.battery_start_c.unwrap_or(route.departure_ambient_c);
     let candidates = heating_candidates(c.heating, t_batt, v);
+    let plant = Plant::new(v, route, c);
+    let series = Series::new(v, route, c);
     if candidates.len() == 1 {
-        return simulate(v, route, c, candidates[0], rec);
+        return simulate_with(&plant, &series, candidates[0], rec);
     }
-    let mut best: Option<(Heat, TripSummary)> = None;
-    for h in candidates {
-        let s = simulate(v, route, c, h, &mut NoRecord);
-        let better = match &best {
-            None => true,
-            Some((_, b)) => {
-                (s.status != TripStatus::Completed, s.battery_energy_kwh)
-                    < (b.status != TripStatus::Completed, b.battery_energy_kwh)
-            }
-        };
-        if better {
-            best = Some((h, s));
+    let shared = kernel::shared_pass(&plant, &series);
+    let mut lanes: Vec<Lane> = candidates.iter().map(|&h| Lane::new(&plant, h)).collect();
+    kernel::run_shared(&plant, &series, &mut lanes, &shared);
+    // The first of the least (status, energy): ties keep the earlier candidate.
+    let key = |l: &Lane| (l.status != TripStatus::Completed, net_kwh(&plant, l));
+    let mut best = &lanes[0];
+    for l in &lanes[1..] {
+        if key(l) < key(best) {
+            best = l;
         }
     }
-    // `candidates` has at least two entries, so `best` is set; the fallback
-    // is lazy (an eager `unwrap_or` argument would simulate a third time).
-    let (h, s) =
-        best.unwrap_or_else(|| (Heat::None, simulate(v, route, c, Heat::None, &mut NoRecord)));
     if R::ACTIVE {
-        simulate(v, route, c, h, rec)
+        simulate_with(&plant, &series, best.heat, rec)
     } else {
-        s
+        summarize(
+            &plant,
+            best,
+            &kernel::route_sums(&plant, &series, best.steps),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::config::{ConditionsPreset, TerrainKind, TripConfig};
+    use super::record::{NoRecord, StepRecord};
+    use super::*;
+    use crate::climate::Season;
+    use crate::cycles::Driver;
+    use std::path::Path;
+
+    fn trips() -> Vec<TripConfig> {
+        let mut out = Vec::new();
+        for vehicle in ["small_car", "small_truck"] {
+            for driver in [Driver::Passive, Driver::Aggressive] {
+                for (season, terrain, variant) in [
+                    (Season::Winter, TerrainKind::Flat, Variant::Paper2021),
+                    (Season::Winter, TerrainKind::Hilly, Variant::Extended),
+                    (Season::Transition, TerrainKind::Hilly, Variant::Paper2021),
+                    (Season::Summer, TerrainKind::Flat, Variant::Extended),
+                ] {
+                    out.push(TripConfig {
+                        vehicle: vehicle.into(),
+                        driver,
+                        season,
+                        terrain,
+                        variant,
+                        heating: HeatingStrategy::Optimal,
+                        ..TripConfig::default()
+                    });
+                }
+            }
+        }
+        // Temperature-corrected air density, a low start SoC (charge limit,
+        // empty battery) and the bench.
+        out.push(TripConfig {
+            air_density_uses_temperature: true,
+            season: Season::Winter,
+            heating: HeatingStrategy::Optimal,
+            ..TripConfig::default()
+        });
+        out.push(TripConfig {
+            vehicle: "small_truck".into(),
+            driver: Driver::Aggressive,
+            season: Season::Winter,
+            start_soc: Some(0.07),
+            heating: HeatingStrategy::Optimal,
+            ..TripConfig::default()
+        });
+        out.push(TripConfig {
+            conditions: ConditionsPreset::TypeApproval,
+            ..TripConfig::default()
+        });
+        out
+    }
+
+    #[test]
+    fn shared_drive_pass_gives_each_candidate_its_own_summary() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut lanes_checked = 0;
+        for cfg in trips() {
+            let t = cfg.resolve(dir, None).unwrap();
+            let (v, route, c) = (&*t.vehicle, &*t.route, &t.conditions);
+            let t_batt = c.battery_start_c.unwrap_or(route.departure_ambient_c);
+            let candidates = heating_candidates(c.heating, t_batt, v);
+            let plant = Plant::new(v, route, c);
+            let series = Series::new(v, route, c);
+            let shared = kernel::shared_pass(&plant, &series);
+            let mut lanes: Vec<Lane> = candidates.iter().map(|&h| Lane::new(&plant, h)).collect();
+            kernel::run_shared(&plant, &series, &mut lanes, &shared);
+            for (lane, &h) in lanes.iter().zip(&candidates) {
+                let alone = simulate(v, route, c, h, &mut NoRecord);
+                let sums = kernel::route_sums(&plant, &series, lane.steps);
+                assert_eq!(summarize(&plant, lane, &sums), alone, "{cfg:?} {h:?}");
+                lanes_checked += 1;
+            }
+            // Recording changes nothing but the records.
+            let mut records: Vec<StepRecord> = Vec::new();
+            let recorded = run_trip(v, route, c, &mut records);
+            assert_eq!(recorded, run_trip(v, route, c, &mut NoRecord), "{cfg:?}");
+            assert_eq!(records.len() as u64, recorded.steps);
+        }
+        assert!(lanes_checked > 100, "{lanes_checked}");
     }
 }

@@ -1,0 +1,1136 @@
+//! The step loop of MODEL.md §1, arranged for speed (private to `sim`).
+//!
+//! - [`Series`]: what does not depend on the state, per step, once per trip
+//!   and shared by every heating candidate: the accessory load, the tire
+//!   temperature and C_r of the 2021 model (a lag in time since departure),
+//!   the drag factor where the air density depends on ambient only.
+//! - [`Plant`]: the vehicle's constants, with the divisions by constants
+//!   turned into multiplications once.
+//! - [`Lane`]: one simulation (one heating candidate): battery state,
+//!   kinematic state and accumulators. [`lane_step`] advances it by a step.
+//! - [`shared_pass`]: for several candidates, the drive side once. The DC
+//!   power the drive demands depends on speed, position, tire and ambient,
+//!   never on how the battery was heated; the battery enters the drive side
+//!   only through its power limits (the discharge limit net of the other
+//!   loads in the feasibility test, the charge limit in regeneration). So a
+//!   pass without battery limits gives every candidate's drive step
+//!   wherever its limits do not bind — which each candidate checks, step by
+//!   step, with the very comparisons the full step would make. Where they
+//!   bind the candidate computes the step in full and follows its own
+//!   trajectory; on a flat route it rejoins the shared one as soon as its
+//!   speed (and tire state) equal the shared pass's again, bit for bit.
+//!   Results are bit-identical to simulating each candidate alone.
+//!
+//! The loop-carried chain energy → voltage → debit → energy bounds the
+//! speed of a step; [`crate::model::battery::VoltageCurve`] and
+//! [`crate::model::math`] keep it short. Divisions by constants are
+//! multiplications by precomputed reciprocals (differences of an ulp,
+//! rounding noise). Nothing in the loop allocates, formats or fails.
+
+use super::record::{Recorder, StepRecord};
+use super::summary::TripStatus;
+use super::{Conditions, Heat, Route};
+use crate::model::accessories::{Accessories, AccessoryPower};
+use crate::model::battery::{Battery, VoltageCurve};
+use crate::model::forces::{air_density_kgpm3, drag_force_n, grade_force_n, rolling_force_n};
+use crate::model::motor::{Efficiency, LossModel};
+use crate::model::tire::{rolling_coefficient, weather_tire_step_c};
+use crate::model::vehicle::Vehicle;
+use crate::model::G_MPS2;
+
+/// One step's inputs that do not depend on the state.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct StepIn {
+    /// Ambient temperature at mid-step, °C.
+    amb: f64,
+    /// Accessory DC load, W.
+    aux_w: f64,
+    /// Target speed at the end of the step, m/s.
+    target: f64,
+    /// Tire temperature at the start of the step and its C_r, where the
+    /// series has them (see [`Series::tire_from_state`]).
+    tire_c: f64,
+    c_r: f64,
+    /// `½·c_w·A·ρ` on a flat route with the temperature correction of ρ
+    /// (then ρ depends on ambient only); 0 otherwise.
+    drag_k: f64,
+}
+
+/// Per-step series of one trip that do not depend on the state.
+pub(super) struct Series {
+    /// The accessory model of the trip.
+    accessories: Accessories,
+    /// Each step's inputs.
+    steps: Vec<StepIn>,
+    /// The tire temperature depends on the state (the weather-driven
+    /// extension): [`StepIn`] has no tire values. Otherwise it is the 2021
+    /// model's lag in time since departure, or warm tires.
+    tire_from_state: bool,
+    /// The route's sums over the whole trip.
+    full: RouteSums,
+}
+
+impl Series {
+    /// The series of `v` on `route` under `c`, in one pass.
+    pub(super) fn new(v: &Vehicle, route: &Route, c: &Conditions) -> Self {
+        let n = route.steps();
+        let accessories = if c.accessories_on {
+            Accessories::new(
+                &v.accessories,
+                c.extensions.cabin_climate.then_some(&v.cabin),
+            )
+            .unwrap_or_else(|_| Accessories::off())
+        } else {
+            Accessories::off()
+        };
+        let (amb, day, target) = (
+            &route.ambient_c[..n],
+            &route.daylight[..n],
+            &route.target_mps[1..=n],
+        );
+        let tire_from_state = !c.warm_tires && c.extensions.weather_tire_temperature;
+        let t = &v.tire;
+        let c_warm = t.c_warm(c.surface);
+        let decay = tire_decay(v, route.dt_s);
+        let warm = c.warm_tires;
+        let mut temp = tire_start_c(v, route, c);
+        let drag = (is_flat(route) && c.air_density_uses_temperature)
+            .then_some(0.5 * v.drag_coefficient * v.frontal_area_m2);
+        let dt = route.dt_s;
+        let mut prev = route.target_mps[0];
+        let mut full = RouteSums::new(n as u64);
+        let zero = StepIn {
+            amb: 0.0,
+            aux_w: 0.0,
+            target: 0.0,
+            tire_c: 0.0,
+            c_r: 0.0,
+            drag_k: 0.0,
+        };
+        let mut steps = vec![zero; n];
+        let (mut ambient, mut target_dist) = (0.0, 0.0);
+        let mut sum = AccessoryPower::default();
+        for (((st, &a), &d), &tg) in steps.iter_mut().zip(amb).zip(day).zip(target) {
+            let p = accessories.power(a, d);
+            sum += p;
+            ambient += a;
+            target_dist += 0.5 * (prev + tg) * dt;
+            prev = tg;
+            let (tire_c, c_r) = if tire_from_state {
+                (f64::NAN, f64::NAN)
+            } else {
+                let now = temp;
+                if !warm {
+                    temp = t.t_end_c + (temp - t.t_end_c) * decay;
+                }
+                (now, rolling_coefficient(c_warm, t.k_cold, now, t.t_ref_c))
+            };
+            let drag_k = match drag {
+                Some(h) => h * air_density_kgpm3(c.base_altitude_m + 0.0, a, true),
+                None => 0.0,
+            };
+            *st = StepIn {
+                amb: a,
+                aux_w: p.total_w(),
+                target: tg,
+                tire_c,
+                c_r,
+                drag_k,
+            };
+        }
+        full.aux = sum;
+        full.ambient = ambient;
+        full.target_dist = target_dist;
+        Self {
+            accessories,
+            steps,
+            tire_from_state,
+            full,
+        }
+    }
+}
+
+/// Whether the route's profile is flat (zero elevation everywhere).
+fn is_flat(route: &Route) -> bool {
+    route.profile.length_m() == 0.0
+        && route.profile.elevation_m(0.0) == 0.0
+        && route.profile.net_rise_m() == 0.0
+}
+
+/// `e^{−dt/t0}` of the tire lag.
+fn tire_decay(v: &Vehicle, dt: f64) -> f64 {
+    (-dt / v.tire.tau_s).exp()
+}
+
+/// Tire temperature at departure: ambient, or warm on the bench.
+fn tire_start_c(v: &Vehicle, route: &Route, c: &Conditions) -> f64 {
+    if c.warm_tires {
+        v.tire.t_end_c
+    } else {
+        route.departure_ambient_c
+    }
+}
+
+/// Constants of one simulation, derived once from vehicle and conditions.
+pub(super) struct Plant<'a> {
+    pub(super) v: &'a Vehicle,
+    pub(super) route: &'a Route,
+    pub(super) c: &'a Conditions,
+    pub(super) dt: f64,
+    inv_dt: f64,
+    m: f64,
+    m_frot: f64,
+    /// `½·c_w` · A.
+    half_cda: f64,
+    /// `½·c_w·A·ρ` where ρ is constant (flat, no temperature correction).
+    drag_const: Option<f64>,
+    rho_flat: Option<f64>,
+    base_alt: f64,
+    wind: f64,
+    rho_temp: bool,
+    pub(super) flat: bool,
+    /// Motor speed per vehicle speed, rad/s per m/s.
+    omega_per_mps: f64,
+    /// Motor torque per wheel force, motoring (`r/(i·η_drive)`) and
+    /// generating (`r·η_drive/i`), N·m/N: `T = P_shaft/ω` with `v` cancelled.
+    torque_per_n_motoring: f64,
+    torque_per_n_generating: f64,
+    /// Below this motor speed the torque limit is the peak torque, exactly:
+    /// `P_peak/ω` rounds to at least `T_peak` there.
+    omega_peak_torque: f64,
+    peak_torque_nm: f64,
+    /// The motor's loss model, if it has one (else its map).
+    loss: Option<LossModel>,
+    inv_eta_inverter: f64,
+    // Battery.
+    pub(super) e_min: f64,
+    e_max: f64,
+    pub(super) t0_c: f64,
+    heater_w: f64,
+    /// `dt/η_dis`, `η_ch·dt`, `1/(η_ch·dt)`, J/W.
+    k_dis: f64,
+    k_ch: f64,
+    k_allow: f64,
+    /// Heat per DC power: `1/η_dis − 1`, `1 − η_ch`.
+    heat_dis: f64,
+    heat_ch: f64,
+    /// `dt/(m·c_p)`, K/W, and its inverse.
+    k_heat: f64,
+    cap_per_dt: f64,
+    inv_cop: f64,
+    btm: bool,
+    /// The voltage curve at and above T0 (f1, f2 saturate).
+    warm_curve: VoltageCurve,
+    // Tires.
+    pub(super) tire0: f64,
+    tire_decay: f64,
+    weather: bool,
+    c_warm: f64,
+}
+
+impl<'a> Plant<'a> {
+    /// The constants of `v` on `route` under `c`.
+    pub(super) fn new(v: &'a Vehicle, route: &'a Route, c: &'a Conditions) -> Self {
+        let dt = route.dt_s;
+        let flat = is_flat(route);
+        let b = &v.battery;
+        let d = &v.driveline;
+        let m = &v.motor;
+        let rho_flat = (flat && !c.air_density_uses_temperature)
+            .then(|| air_density_kgpm3(c.base_altitude_m, 15.0, false));
+        let half_cda = 0.5 * v.drag_coefficient * v.frontal_area_m2;
+        let peak_power_w = m.params().peak_power_kw * 1e3;
+        let peak_torque_nm = m.max_torque_nm(0.0);
+        Self {
+            v,
+            route,
+            c,
+            dt,
+            inv_dt: 1.0 / dt,
+            m: v.mass_kg,
+            m_frot: v.mass_kg * v.rotating_mass_factor,
+            half_cda,
+            drag_const: rho_flat.map(|r| half_cda * r),
+            rho_flat,
+            base_alt: c.base_altitude_m,
+            wind: c.head_wind_mps,
+            rho_temp: c.air_density_uses_temperature,
+            flat,
+            omega_per_mps: d.total_ratio / d.wheel_radius_m,
+            torque_per_n_motoring: d.wheel_radius_m / (d.total_ratio * d.efficiency),
+            torque_per_n_generating: d.wheel_radius_m * d.efficiency / d.total_ratio,
+            // 4 ulps of margin: below it P/ω ≥ T_peak·(1 + 3ε) before rounding.
+            omega_peak_torque: (peak_power_w / peak_torque_nm) * (1.0 - 4.0 * f64::EPSILON),
+            peak_torque_nm,
+            loss: match m.efficiency_model() {
+                Efficiency::LossModel(l) => Some(*l),
+                Efficiency::Map(_) => None,
+            },
+            inv_eta_inverter: 1.0 / v.inverter.efficiency,
+            e_min: b.soc_min * b.rated_j,
+            e_max: b.soc_max * b.rated_j,
+            t0_c: b.voltage.t0_c,
+            heater_w: b.heater_w,
+            k_dis: dt / b.eta_discharge,
+            k_ch: b.eta_charge * dt,
+            k_allow: 1.0 / (b.eta_charge * dt),
+            heat_dis: 1.0 / b.eta_discharge - 1.0,
+            heat_ch: 1.0 - b.eta_charge,
+            k_heat: dt / b.heat_capacity_jpk,
+            cap_per_dt: b.heat_capacity_jpk / dt,
+            inv_cop: 1.0 / b.cooling_cop,
+            btm: c.extensions.battery_thermal_management,
+            warm_curve: b.voltage.curve(b.voltage.t0_c, b.rated_j),
+            tire0: tire_start_c(v, route, c),
+            tire_decay: tire_decay(v, dt),
+            weather: !c.warm_tires && c.extensions.weather_tire_temperature,
+            c_warm: v.tire.c_warm(c.surface),
+        }
+    }
+
+    fn battery(&self) -> &Battery {
+        &self.v.battery
+    }
+
+    /// Motor electrical power, as [`crate::model::motor::Motor::electrical_power_w`]
+    /// (the loss model inlined).
+    #[inline(always)]
+    fn electrical_power_w(&self, torque: f64, omega: f64) -> f64 {
+        match &self.loss {
+            // Zero torque: de-energised.
+            Some(_) if torque == 0.0 => 0.0,
+            Some(l) => torque * omega + l.loss_w(torque.abs(), omega),
+            None => self.map_electrical_power_w(torque, omega),
+        }
+    }
+
+    /// A measured map's electrical power, out of line (see `math::exp`).
+    #[cold]
+    #[inline(never)]
+    fn map_electrical_power_w(&self, torque: f64, omega: f64) -> f64 {
+        self.v.motor.electrical_power_w(torque, omega)
+    }
+
+    /// The torque limit at `omega`, as [`crate::model::motor::Motor::max_torque_nm`].
+    #[inline(always)]
+    fn max_torque_nm(&self, omega: f64) -> f64 {
+        if omega <= self.omega_peak_torque {
+            self.peak_torque_nm
+        } else {
+            self.v.motor.max_torque_nm(omega)
+        }
+    }
+
+    /// Drives one step from speed `v0` at position `s0` (elevation `h0`)
+    /// with acceleration `a`; `c_r` at the step's tire temperature. With
+    /// `SHARED` the battery's limits are left out (see the module docs):
+    /// `feasible` then means within the motor's and inverter's limits.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn drive<const SHARED: bool>(
+        &self,
+        k: usize,
+        v0: f64,
+        a: f64,
+        s0: f64,
+        h0: f64,
+        c_r: f64,
+        lim: &Limits,
+    ) -> DriveStep {
+        let dt = self.dt;
+        let v1 = (v0 + a * dt).max(0.0);
+        let a = (v1 - v0) * self.inv_dt;
+        let v_avg = 0.5 * (v0 + v1);
+        let ds = v_avg * dt;
+        let (h1, sin_a, drag) = if self.flat || ds <= 0.0 {
+            let drag = match (self.drag_const, self.flat) {
+                (Some(d), _) => d,
+                // Flat, temperature-corrected: the per-step series.
+                (None, true) => lim.drag_k,
+                (None, false) => self.half_cda * self.rho(k, h0, h0),
+            };
+            (h0, 0.0, drag)
+        } else {
+            let h1 = self.route.profile.elevation_m(s0 + ds);
+            let sin_a = ((h1 - h0) / ds).clamp(-1.0, 1.0);
+            (h1, sin_a, self.half_cda * self.rho(k, h0, h1))
+        };
+        let cos_a = (1.0 - sin_a * sin_a).sqrt();
+        let v_air = v_avg + self.wind;
+        let f_air = drag * v_air * v_air.abs();
+        let f_roll = if v_avg > 0.0 {
+            c_r * self.m * G_MPS2 * cos_a
+        } else {
+            0.0
+        };
+        let f_grade = grade_force_n(self.m, sin_a);
+        let f_in = self.m_frot * a;
+        let f_sum = f_air + f_roll + f_grade + f_in;
+        let p_wheel = f_sum * v_avg;
+        let omega = v_avg * self.omega_per_mps;
+        let mut s = DriveStep {
+            a,
+            v1,
+            v_avg,
+            ds,
+            h1,
+            sin_a,
+            f_air,
+            f_roll,
+            f_grade,
+            f_in,
+            p_wheel,
+            omega,
+            torque: 0.0,
+            p_el: 0.0,
+            p_dc: 0.0,
+            p_dc_free: 0.0,
+            friction_w: 0.0,
+            feasible: true,
+        };
+        let v = self.v;
+        if p_wheel > 0.0 {
+            let torque = f_sum * self.torque_per_n_motoring;
+            let p_el = self.electrical_power_w(torque, omega);
+            let p_dc = p_el * self.inv_eta_inverter;
+            s.torque = torque;
+            s.p_el = p_el;
+            s.p_dc = p_dc;
+            s.p_dc_free = p_dc;
+            s.feasible = omega <= v.motor.max_speed_radps()
+                && torque <= self.max_torque_nm(omega)
+                && p_dc <= v.inverter.peak_power_w
+                && (SHARED || p_dc + lim.p_other <= v.battery.max_discharge_w);
+        } else if p_wheel < 0.0 {
+            // Recuperation first, within the generator's torque limit ...
+            let mut torque = (f_sum * self.torque_per_n_generating).max(-self.max_torque_nm(omega));
+            let mut p_el = self.electrical_power_w(torque, omega);
+            if p_el >= 0.0 {
+                // Slow, light braking: the losses would exceed the braking
+                // power, so the generator stays off (MODEL.md §1).
+                torque = 0.0;
+                p_el = 0.0;
+            }
+            let mut p_dc = v.inverter.dc_power_w(p_el);
+            s.p_dc_free = p_dc;
+            // ... and within the inverter's peak and the battery's charge limit
+            // (net of the other loads, which regeneration feeds first).
+            let p_dc_min = if SHARED {
+                -v.inverter.peak_power_w
+            } else {
+                -(v.inverter
+                    .peak_power_w
+                    .min(lim.charge_allow_w(self) + lim.p_other))
+            };
+            if p_dc < p_dc_min {
+                (torque, p_el, p_dc) = self.regen_limit(omega, torque, p_dc_min);
+            }
+            s.torque = torque;
+            s.p_el = p_el;
+            s.p_dc = p_dc;
+            // Friction brakes take the rest: wheel power minus what the generator absorbed.
+            s.friction_w = -(p_wheel - torque * omega / v.driveline.efficiency);
+        }
+        s
+    }
+
+    /// Air density of step `k` between elevations `h0` and `h1` (a
+    /// library `pow`: out of line, see `math::exp`).
+    #[inline(never)]
+    fn rho(&self, _k: usize, h0: f64, h1: f64) -> f64 {
+        air_density_kgpm3(
+            self.base_alt + 0.5 * (h0 + h1),
+            self.route.ambient_c[_k],
+            self.rho_temp,
+        )
+    }
+
+    /// Regeneration beyond `p_dc_min` (a negative DC power limit): the
+    /// torque at that limit, by bisection, or none at all.
+    #[cold]
+    #[inline(never)]
+    fn regen_limit(&self, omega: f64, torque: f64, p_dc_min: f64) -> (f64, f64, f64) {
+        let v = self.v;
+        if p_dc_min >= 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        // P_dc(T) is continuous with P_dc(0) = 0 > p_dc_min: bisect on torque.
+        let (mut lo, mut hi) = (torque, 0.0);
+        for _ in 0..48 {
+            let mid = 0.5 * (lo + hi);
+            let pdc = v
+                .inverter
+                .dc_power_w(v.motor.electrical_power_w(mid, omega));
+            if pdc < p_dc_min {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let torque = hi;
+        let p_el = v.motor.electrical_power_w(torque, omega);
+        let p_dc = v.inverter.dc_power_w(p_el);
+        if p_el >= 0.0 {
+            (0.0, 0.0, 0.0)
+        } else {
+            (torque, p_el, p_dc)
+        }
+    }
+
+    /// Trace miss (MODEL.md §1): the largest feasible acceleration, by
+    /// bisection between coasting (or stopping) and the demand `a_dem`,
+    /// whose step `first` was infeasible. `None` when not even coasting to
+    /// a stop is feasible. Also returns the largest DC power among the
+    /// evaluations within the motor's limits that drive (for `SHARED`: a
+    /// candidate whose discharge limit holds for it gets the same verdicts).
+    #[cold]
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn trace_miss<const SHARED: bool>(
+        &self,
+        k: usize,
+        vel: f64,
+        a_dem: f64,
+        s_pos: f64,
+        h0: f64,
+        c_r: f64,
+        lim: &Limits,
+        first_sin_a: f64,
+    ) -> Option<(DriveStep, f64)> {
+        let v = self.v;
+        let dt = self.dt;
+        let mut peak = f64::NEG_INFINITY;
+        let mut eval = |a: f64| {
+            let st = self.drive::<SHARED>(k, vel, a, s_pos, h0, c_r, lim);
+            if st.feasible && st.p_wheel > 0.0 {
+                peak = peak.max(st.p_dc);
+            }
+            st
+        };
+        let resist = drag_force_n(
+            v.drag_coefficient,
+            v.frontal_area_m2,
+            self.rho_flat.unwrap_or(1.2),
+            vel,
+            self.wind,
+        ) + rolling_force_n(c_r, self.m, 1.0);
+        let a_zero = -(resist + grade_force_n(self.m, first_sin_a)) / self.m_frot;
+        let mut lo = a_zero.max(-vel / dt).min(a_dem);
+        let mut lo_step = eval(lo);
+        if !lo_step.feasible {
+            lo = -vel / dt;
+            lo_step = eval(lo);
+        }
+        if !lo_step.feasible {
+            // Not even coasting to a stop is possible: the battery cannot
+            // meet the demand (e.g. its loads exceed its power limit).
+            return None;
+        }
+        let mut hi = a_dem;
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            let m = eval(mid);
+            if m.feasible {
+                lo = mid;
+                lo_step = m;
+            } else {
+                hi = mid;
+            }
+        }
+        Some((lo_step, peak))
+    }
+}
+
+/// The battery's limits on one drive step.
+pub(super) struct Limits {
+    /// DC loads besides the drive (accessories, heater), W.
+    p_other: f64,
+    /// `(E_max − E)·v`: room left below the top of the window × voltage.
+    room_v: f64,
+    /// `½·c_w·A·ρ` of this step where the series has it.
+    drag_k: f64,
+}
+
+impl Limits {
+    /// The most the battery may take (positive), W: its charge limit, and
+    /// no more than fills it to the top of its window in this step.
+    #[inline(always)]
+    fn charge_allow_w(&self, p: &Plant) -> f64 {
+        p.battery()
+            .max_charge_w
+            .min((self.room_v * p.k_allow).max(0.0))
+    }
+}
+
+/// Result of driving one step at a given acceleration.
+#[derive(Debug, Clone, Copy)]
+struct DriveStep {
+    a: f64,
+    v1: f64,
+    v_avg: f64,
+    ds: f64,
+    h1: f64,
+    sin_a: f64,
+    f_air: f64,
+    f_roll: f64,
+    f_grade: f64,
+    f_in: f64,
+    p_wheel: f64,
+    omega: f64,
+    torque: f64,
+    p_el: f64,
+    p_dc: f64,
+    /// Regeneration: the DC power before the charge and inverter limits.
+    p_dc_free: f64,
+    friction_w: f64,
+    feasible: bool,
+}
+
+/// What the battery side needs of a drive step.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct DriveOut {
+    p_dc: f64,
+    p_wheel: f64,
+    /// Power of each force at the wheel, `F·v_avg`, W.
+    p_air: f64,
+    p_roll: f64,
+    p_grade: f64,
+    p_inertia: f64,
+    friction_w: f64,
+    v1: f64,
+    ds: f64,
+    h1: f64,
+}
+
+impl DriveStep {
+    #[inline(always)]
+    fn out(&self) -> DriveOut {
+        DriveOut {
+            p_dc: self.p_dc,
+            p_wheel: self.p_wheel,
+            p_air: self.f_air * self.v_avg,
+            p_roll: self.f_roll * self.v_avg,
+            p_grade: self.f_grade * self.v_avg,
+            p_inertia: self.f_in * self.v_avg,
+            friction_w: self.friction_w,
+            v1: self.v1,
+            ds: self.ds,
+            h1: self.h1,
+        }
+    }
+}
+
+/// One step of the shared drive-side pass.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Shared {
+    d: DriveOut,
+    /// The largest DC power of the step's evaluations within the motor's
+    /// limits (−∞ when none drives): the discharge limit test.
+    p_dc_peak: f64,
+    /// Regeneration: DC power before the limits.
+    p_dc_free: f64,
+    /// Tire temperature after the step (weather-driven extension).
+    t_tire1: f64,
+    /// The shared pass missed the trace here.
+    miss: bool,
+}
+
+/// Accumulators of one simulation: J of stored energy (`trac_*`,
+/// `*_stored`, `recuperated`, `into_battery`), and sums of powers over the
+/// steps, W (the rest but `shortfall`, m/s, and `miss_steps`): multiplied by
+/// the step once at the end, not at every step.
+#[derive(Debug, Default, Clone, Copy)]
+pub(super) struct Acc {
+    pub(super) trac_air: f64,
+    pub(super) trac_roll: f64,
+    pub(super) trac_grade: f64,
+    pub(super) trac_inertia: f64,
+    pub(super) aux_stored: f64,
+    pub(super) heat_stored: f64,
+    pub(super) recuperated: f64,
+    pub(super) into_battery: f64,
+    pub(super) dis_dc: f64,
+    pub(super) dis_stored: f64,
+    pub(super) drive_dc: f64,
+    pub(super) pos_wheel: f64,
+    pub(super) neg_wheel: f64,
+    pub(super) w_air: f64,
+    pub(super) w_roll: f64,
+    pub(super) w_grade: f64,
+    pub(super) w_inertia: f64,
+    pub(super) friction: f64,
+    pub(super) heating_dc: f64,
+    pub(super) cooling_dc: f64,
+    pub(super) shortfall: f64,
+    pub(super) miss_steps: u64,
+}
+
+/// One simulation: state and accumulators.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Lane {
+    pub(super) heat: Heat,
+    pub(super) preheat_k: f64,
+    /// DC energy of preheating, drawn before departure, J.
+    pub(super) preheat_j: f64,
+    /// Stored energy, J.
+    pub(super) e: f64,
+    pub(super) t_batt: f64,
+    heater_on: bool,
+    pub(super) max_t_batt: f64,
+    pub(super) start_soc: f64,
+    pub(super) start_batt_c: f64,
+    vel: f64,
+    pub(super) s_pos: f64,
+    h0: f64,
+    t_tire: f64,
+    /// On the shared trajectory (state equal to the shared pass's).
+    on_shared: bool,
+    pub(super) status: TripStatus,
+    pub(super) done: bool,
+    pub(super) steps: u64,
+    pub(super) acc: Acc,
+}
+
+impl Lane {
+    /// The state at departure with heating `heat` (preheating drawn from
+    /// the battery before departure at its cold voltage).
+    pub(super) fn new(p: &Plant, heat: Heat) -> Self {
+        let b = p.battery();
+        let mut acc = Acc::default();
+        let mut e = p.c.start_soc * b.rated_j;
+        let mut t_batt = p.c.battery_start_c.unwrap_or(p.route.departure_ambient_c);
+        let mut preheat_k = 0.0;
+        let mut preheat_j = 0.0;
+        if let Heat::Preheat(dk) = heat {
+            let q = b.preheat_energy_j(dk);
+            let debit = b.stored_debit_j(q, 1.0, b.voltage.voltage(1.0 - e / b.rated_j, t_batt));
+            e -= debit;
+            acc.heat_stored += debit;
+            preheat_j = q;
+            acc.dis_stored += debit;
+            t_batt += dk;
+            preheat_k = dk;
+        }
+        Self {
+            heat,
+            preheat_k,
+            preheat_j,
+            e,
+            t_batt,
+            heater_on: matches!(heat, Heat::EnRoute) && t_batt < p.t0_c,
+            max_t_batt: t_batt,
+            start_soc: e / b.rated_j,
+            start_batt_c: t_batt,
+            vel: p.route.target_mps[0],
+            s_pos: 0.0,
+            h0: p.route.profile.elevation_m(0.0),
+            t_tire: p.tire0,
+            on_shared: true,
+            status: TripStatus::Completed,
+            done: false,
+            steps: 0,
+            acc,
+        }
+    }
+}
+
+/// Advances `lane` by step `k`; with `SHARED`, from the shared pass where it
+/// holds for the lane. Marks the lane done when the trip ends in this step.
+#[inline(always)]
+pub(super) fn lane_step<R: Recorder, const SHARED: bool>(
+    p: &Plant,
+    s: &Series,
+    lane: &mut Lane,
+    k: usize,
+    shared: &[Shared],
+    rec: &mut R,
+) {
+    let b = p.battery();
+    let route = p.route;
+    let inp = &s.steps[k];
+    let (amb, aux_w, target) = (inp.amb, inp.aux_w, inp.target);
+    let heater_w = if lane.heater_on { p.heater_w } else { 0.0 };
+    let p_other = aux_w + heater_w;
+    let t_batt = lane.t_batt;
+    let curve = if t_batt < p.t0_c {
+        b.voltage.curve(t_batt, b.rated_j)
+    } else {
+        p.warm_curve
+    };
+    let e = lane.e;
+    let volt = curve.at_energy(e);
+    let lim = Limits {
+        p_other,
+        room_v: (p.e_max - e) * volt,
+        drag_k: inp.drag_k,
+    };
+    let (tire_c, c_r) = if s.tire_from_state {
+        (
+            lane.t_tire,
+            rolling_coefficient(p.c_warm, p.v.tire.k_cold, lane.t_tire, p.v.tire.t_ref_c),
+        )
+    } else {
+        (inp.tire_c, inp.c_r)
+    };
+
+    // The drive side: shared where it holds for this lane, else in full.
+    let mut from_shared = None;
+    if SHARED && k < shared.len() {
+        if !lane.on_shared && p.flat {
+            // Rejoin when the drive side's state equals the shared pass's.
+            let (v0, t0) = if k == 0 {
+                (route.target_mps[0], p.tire0)
+            } else {
+                (shared[k - 1].d.v1, shared[k - 1].t_tire1)
+            };
+            lane.on_shared = lane.vel == v0 && (!p.weather || lane.t_tire == t0);
+        }
+        if lane.on_shared {
+            let r = &shared[k];
+            // The comparisons the full step makes, on the shared values.
+            let holds = r.p_dc_peak + p_other <= b.max_discharge_w
+                && (r.d.p_wheel >= 0.0
+                    || r.p_dc_free
+                        >= -(p
+                            .v
+                            .inverter
+                            .peak_power_w
+                            .min(lim.charge_allow_w(p) + p_other)));
+            if holds {
+                from_shared = Some(r);
+            } else {
+                lane.on_shared = false;
+            }
+        }
+    }
+    // The full step, kept for the record.
+    let mut full = None;
+    let (d, t_tire1) = match from_shared {
+        Some(r) => {
+            if r.miss {
+                lane.acc.miss_steps += 1;
+            }
+            (r.d, r.t_tire1)
+        }
+        None => {
+            let a_dem = (target - lane.vel) * p.inv_dt;
+            let mut st = p.drive::<false>(k, lane.vel, a_dem, lane.s_pos, lane.h0, c_r, &lim);
+            if !st.feasible {
+                // Trace miss: accelerate at the limit (the largest feasible a).
+                lane.acc.miss_steps += 1;
+                match p.trace_miss::<false>(
+                    k, lane.vel, a_dem, lane.s_pos, lane.h0, c_r, &lim, st.sin_a,
+                ) {
+                    Some((m, _)) => st = m,
+                    None => {
+                        lane.status = TripStatus::BatteryEmpty;
+                        lane.done = true;
+                        return;
+                    }
+                }
+            }
+            let t1 = if p.weather {
+                weather_tire_step_c(
+                    lane.t_tire,
+                    amb,
+                    p.v.tire.running_rise_k,
+                    st.v_avg > 0.0,
+                    p.tire_decay,
+                )
+            } else {
+                lane.t_tire
+            };
+            if R::ACTIVE {
+                full = Some(st);
+            }
+            (st.out(), t1)
+        }
+    };
+
+    // The battery side.
+    let mut p_batt = d.p_dc + p_other;
+    // Battery thermal model, explicit over the step from the start state.
+    let q_in = if p_batt >= 0.0 {
+        p.heat_dis * p_batt
+    } else {
+        p.heat_ch * -p_batt
+    } + heater_w
+        - b.conductance_wpk * (t_batt - amb);
+    let mut t_next = t_batt + q_in * p.k_heat;
+    let mut cool_w = 0.0;
+    if p.btm && t_next > b.cooling_threshold_c {
+        let removed_w = (t_next - b.cooling_threshold_c) * p.cap_per_dt;
+        t_next = b.cooling_threshold_c;
+        cool_w = removed_w * p.inv_cop;
+        p_batt += cool_w;
+    }
+    // Stored energy debited (Battery::stored_debit_j), dividing last by
+    // the voltage: the only division on the critical path.
+    let debit = if p_batt >= 0.0 {
+        p_batt * p.k_dis / volt
+    } else {
+        p_batt * p.k_ch / volt
+    };
+    let e1 = e - debit;
+    if e1 < p.e_min {
+        lane.status = TripStatus::BatteryEmpty;
+        lane.done = true;
+        return;
+    }
+    lane.e = e1;
+    lane.steps += 1;
+
+    // Attribution: the step as it would have been without regeneration.
+    let acc = &mut lane.acc;
+    let p_trac_pos = d.p_dc.max(0.0);
+    let p_thermal = heater_w + cool_w;
+    let p_norec = p_trac_pos + aux_w + p_thermal;
+    if p_norec > 0.0 {
+        // Stored energy per DC energy while discharging, J/J.
+        let per_w = p.k_dis / volt;
+        let d_norec = p_norec * per_w;
+        acc.recuperated += d_norec - debit;
+        acc.aux_stored += aux_w * per_w;
+        acc.heat_stored += p_thermal * per_w;
+        if p_trac_pos > 0.0 {
+            let trac = p_trac_pos * per_w;
+            let pa = d.p_air.max(0.0);
+            let pr = d.p_roll.max(0.0);
+            let pg = d.p_grade.max(0.0);
+            let pi = d.p_inertia.max(0.0);
+            let sum = pa + pr + pg + pi;
+            if sum > 0.0 {
+                let f = trac / sum;
+                acc.trac_air += pa * f;
+                acc.trac_roll += pr * f;
+                acc.trac_grade += pg * f;
+                acc.trac_inertia += pi * f;
+            }
+        }
+    } else {
+        acc.recuperated += -debit;
+    }
+    if p_batt >= 0.0 {
+        acc.dis_dc += p_batt;
+        acc.dis_stored += debit;
+    } else {
+        acc.into_battery += -debit;
+    }
+    acc.drive_dc += d.p_dc;
+    acc.pos_wheel += d.p_wheel.max(0.0);
+    acc.neg_wheel += (-d.p_wheel).max(0.0);
+    acc.w_air += d.p_air;
+    acc.w_roll += d.p_roll;
+    acc.w_grade += d.p_grade;
+    acc.w_inertia += d.p_inertia;
+    acc.friction += d.friction_w;
+    acc.heating_dc += heater_w;
+    acc.cooling_dc += cool_w;
+    acc.shortfall = acc.shortfall.max(target - d.v1);
+
+    if R::ACTIVE {
+        if let Some(st) = full {
+            rec.record(&StepRecord {
+                time_s: (k + 1) as f64 * p.dt,
+                target_speed_mps: target,
+                speed_mps: st.v1,
+                accel_mps2: st.a,
+                position_m: lane.s_pos + st.ds,
+                elevation_m: st.h1,
+                grade_frac: st.sin_a,
+                ambient_c: amb,
+                tire_c,
+                battery_c: t_batt,
+                c_r,
+                f_air_n: st.f_air,
+                f_roll_n: st.f_roll,
+                f_grade_n: st.f_grade,
+                f_inertia_n: st.f_in,
+                wheel_power_w: st.p_wheel,
+                motor_speed_radps: st.omega,
+                motor_torque_nm: st.torque,
+                motor_efficiency: p.v.motor.efficiency(st.torque, st.omega),
+                motor_electrical_w: st.p_el,
+                drive_dc_w: st.p_dc,
+                accessory_w: aux_w,
+                heater_w: p_thermal,
+                battery_w: p_batt,
+                voltage_norm: volt,
+                soc: e1 / b.rated_j,
+                brake_friction_w: st.friction_w,
+            });
+        }
+    }
+
+    // Advance the state.
+    lane.t_batt = t_next;
+    lane.max_t_batt = lane.max_t_batt.max(t_next);
+    lane.heater_on = lane.heater_on && t_next < p.t0_c;
+    lane.t_tire = t_tire1;
+    lane.vel = d.v1;
+    lane.s_pos += d.ds;
+    lane.h0 = d.h1;
+}
+
+/// The drive side without the battery's limits (see the module docs), step
+/// by step until the end, or until a step where not even coasting is within
+/// the motor's limits (the candidates compute everything from there).
+pub(super) fn shared_pass(p: &Plant, s: &Series) -> Vec<Shared> {
+    let route = p.route;
+    let n = route.steps();
+    let tire = &p.v.tire;
+    let mut out = Vec::with_capacity(n);
+    let mut vel = route.target_mps[0];
+    let mut s_pos = 0.0;
+    let mut h0 = route.profile.elevation_m(0.0);
+    let mut t_tire = p.tire0;
+    for k in 0..n {
+        let inp = &s.steps[k];
+        let lim = Limits {
+            p_other: 0.0,
+            room_v: f64::INFINITY,
+            drag_k: inp.drag_k,
+        };
+        let c_r = if s.tire_from_state {
+            rolling_coefficient(p.c_warm, tire.k_cold, t_tire, tire.t_ref_c)
+        } else {
+            inp.c_r
+        };
+        let a_dem = (inp.target - vel) * p.inv_dt;
+        let mut st = p.drive::<true>(k, vel, a_dem, s_pos, h0, c_r, &lim);
+        let mut peak = if st.p_wheel > 0.0 {
+            st.p_dc
+        } else {
+            f64::NEG_INFINITY
+        };
+        let miss = !st.feasible;
+        if miss {
+            match p.trace_miss::<true>(k, vel, a_dem, s_pos, h0, c_r, &lim, st.sin_a) {
+                Some((m, pk)) => (st, peak) = (m, pk),
+                None => break,
+            }
+        }
+        let t1 = if p.weather {
+            weather_tire_step_c(
+                t_tire,
+                inp.amb,
+                tire.running_rise_k,
+                st.v_avg > 0.0,
+                p.tire_decay,
+            )
+        } else {
+            t_tire
+        };
+        out.push(Shared {
+            d: st.out(),
+            p_dc_peak: peak,
+            p_dc_free: st.p_dc_free,
+            t_tire1: t1,
+            miss,
+        });
+        vel = st.v1;
+        s_pos += st.ds;
+        h0 = st.h1;
+        t_tire = t1;
+    }
+    out
+}
+
+/// Runs `lane` alone over the trip, recording every step into `rec`.
+pub(super) fn run_alone<R: Recorder>(p: &Plant, s: &Series, lane: &mut Lane, rec: &mut R) {
+    // A local copy: its fields live in registers, not behind the pointer.
+    let mut l = *lane;
+    for k in 0..p.route.steps() {
+        lane_step::<R, false>(p, s, &mut l, k, &[], rec);
+        if l.done {
+            break;
+        }
+    }
+    *lane = l;
+}
+
+/// Runs `lanes` over the trip on the shared drive-side pass, two at a time
+/// so that their battery chains (independent) overlap in the CPU.
+pub(super) fn run_shared(p: &Plant, s: &Series, lanes: &mut [Lane], shared: &[Shared]) {
+    let n = p.route.steps();
+    let mut none = super::record::NoRecord;
+    for pair in lanes.chunks_mut(2) {
+        match pair {
+            [a0, b0] => {
+                let (mut a, mut b) = (*a0, *b0);
+                let (a, b) = (&mut a, &mut b);
+                for k in 0..n {
+                    if !a.done {
+                        lane_step::<_, true>(p, s, a, k, shared, &mut none);
+                    }
+                    if !b.done {
+                        lane_step::<_, true>(p, s, b, k, shared, &mut none);
+                    }
+                    if a.done && b.done {
+                        break;
+                    }
+                }
+                (*a0, *b0) = (*a, *b);
+            }
+            [a0] => {
+                let mut a = *a0;
+                for k in 0..n {
+                    lane_step::<_, true>(p, s, &mut a, k, shared, &mut none);
+                    if a.done {
+                        break;
+                    }
+                }
+                *a0 = a;
+            }
+            _ => {}
+        }
+    }
+}
+
+/// What a trip sums of the route alone over its first `steps` steps.
+#[derive(Debug, Clone)]
+pub(super) struct RouteSums {
+    /// Steps summed.
+    pub(super) steps: u64,
+    /// Sum of the ambient temperatures, °C.
+    pub(super) ambient: f64,
+    /// Distance of the target trace, m.
+    pub(super) target_dist: f64,
+    /// Sum of the accessory loads, W.
+    pub(super) aux: AccessoryPower,
+}
+
+impl RouteSums {
+    fn new(steps: u64) -> Self {
+        Self {
+            steps,
+            ambient: 0.0,
+            target_dist: 0.0,
+            aux: AccessoryPower::default(),
+        }
+    }
+
+    /// Adds step `k` (in step order, as the loop would); returns its accessory load.
+    #[inline(always)]
+    fn add(&mut self, route: &Route, accessories: &Accessories, k: usize) -> AccessoryPower {
+        let amb = route.ambient_c[k];
+        self.ambient += amb;
+        self.target_dist += 0.5 * (route.target_mps[k] + route.target_mps[k + 1]) * route.dt_s;
+        let aux = accessories.power(amb, route.daylight[k]);
+        self.aux += aux;
+        aux
+    }
+}
+
+/// The route's sums over the first `steps` steps: those of the whole trip
+/// from the series, else summed again.
+pub(super) fn route_sums(p: &Plant, s: &Series, steps: u64) -> RouteSums {
+    if steps == s.full.steps {
+        return s.full.clone();
+    }
+    let mut out = RouteSums::new(steps);
+    for k in 0..steps as usize {
+        out.add(p.route, &s.accessories, k);
+    }
+    out
+}
