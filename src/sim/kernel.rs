@@ -37,6 +37,8 @@ use crate::model::motor::{Efficiency, LossModel};
 use crate::model::tire::{rolling_coefficient, weather_tire_step_c};
 use crate::model::vehicle::Vehicle;
 use crate::model::G_MPS2;
+use std::cell::RefCell;
+use std::sync::Arc;
 
 /// One step's inputs that do not depend on the state.
 #[derive(Debug, Clone, Copy)]
@@ -47,10 +49,6 @@ pub(super) struct StepIn {
     aux_w: f64,
     /// Target speed at the end of the step, m/s.
     target: f64,
-    /// Tire temperature at the start of the step and its C_r, where the
-    /// series has them (see [`Series::tire_from_state`]).
-    tire_c: f64,
-    c_r: f64,
     /// `½·c_w·A·ρ` on a flat route with the temperature correction of ρ
     /// (then ρ depends on ambient only); 0 otherwise.
     drag_k: f64,
@@ -62,10 +60,10 @@ pub(super) struct Series {
     accessories: Accessories,
     /// Each step's inputs.
     steps: Vec<StepIn>,
-    /// The tire temperature depends on the state (the weather-driven
-    /// extension): [`StepIn`] has no tire values. Otherwise it is the 2021
-    /// model's lag in time since departure, or warm tires.
-    tire_from_state: bool,
+    /// The tire's temperature and C_r at each step, where the temperature
+    /// does not depend on the state: the 2021 model's lag in time since
+    /// departure, or warm tires. `None` with the weather-driven extension.
+    tire: Option<Arc<TireSeries>>,
     /// The route's sums over the whole trip.
     full: RouteSums,
 }
@@ -88,12 +86,8 @@ impl Series {
             &route.daylight[..n],
             &route.target_mps[1..=n],
         );
-        let tire_from_state = !c.warm_tires && c.extensions.weather_tire_temperature;
-        let t = &v.tire;
-        let c_warm = t.c_warm(c.surface);
-        let decay = tire_decay(v, route.dt_s);
-        let warm = c.warm_tires;
-        let mut temp = tire_start_c(v, route, c);
+        let tire = (c.warm_tires || !c.extensions.weather_tire_temperature)
+            .then(|| TireSeries::memoized(v, route, c));
         let drag = (is_flat(route) && c.air_density_uses_temperature)
             .then_some(0.5 * v.drag_coefficient * v.frontal_area_m2);
         let dt = route.dt_s;
@@ -103,8 +97,6 @@ impl Series {
             amb: 0.0,
             aux_w: 0.0,
             target: 0.0,
-            tire_c: 0.0,
-            c_r: 0.0,
             drag_k: 0.0,
         };
         let mut steps = vec![zero; n];
@@ -116,15 +108,6 @@ impl Series {
             ambient += a;
             target_dist += 0.5 * (prev + tg) * dt;
             prev = tg;
-            let (tire_c, c_r) = if tire_from_state {
-                (f64::NAN, f64::NAN)
-            } else {
-                let now = temp;
-                if !warm {
-                    temp = t.t_end_c + (temp - t.t_end_c) * decay;
-                }
-                (now, rolling_coefficient(c_warm, t.k_cold, now, t.t_ref_c))
-            };
             let drag_k = match drag {
                 Some(h) => h * air_density_kgpm3(c.base_altitude_m + 0.0, a, true),
                 None => 0.0,
@@ -133,8 +116,6 @@ impl Series {
                 amb: a,
                 aux_w: p.total_w(),
                 target: tg,
-                tire_c,
-                c_r,
                 drag_k,
             };
         }
@@ -144,9 +125,86 @@ impl Series {
         Self {
             accessories,
             steps,
-            tire_from_state,
+            tire,
             full,
         }
+    }
+}
+
+/// The tire of the 2021 model over a trip (or warm tires): temperature at
+/// the start of each step, °C, and its C_r.
+pub(super) struct TireSeries {
+    temp_c: Vec<f64>,
+    c_r: Vec<f64>,
+}
+
+/// Everything a [`TireSeries`] depends on, bit for bit: the tire, the
+/// surface, the start temperature, the step and the number of steps.
+#[derive(PartialEq, Eq)]
+struct TireKey([u64; 7], usize, bool);
+
+thread_local! {
+    /// The last few tire series built on this thread. Cells of a sweep that
+    /// share the tire, the departure temperature and the cycle's length
+    /// share them (the key holds every input, so a hit is exact).
+    static TIRES: RefCell<Vec<(TireKey, Arc<TireSeries>)>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Tire series kept per thread.
+const TIRE_MEMO: usize = 4;
+
+impl TireSeries {
+    /// The series of `v`'s tires on `route` under `c`, from this thread's
+    /// memo or built (and kept).
+    fn memoized(v: &Vehicle, route: &Route, c: &Conditions) -> Arc<Self> {
+        let t = &v.tire;
+        let start = tire_start_c(v, route, c);
+        let key = TireKey(
+            [
+                t.c_warm(c.surface),
+                t.k_cold,
+                t.t_ref_c,
+                t.t_end_c,
+                t.tau_s,
+                start,
+                route.dt_s,
+            ]
+            .map(f64::to_bits),
+            route.steps(),
+            c.warm_tires,
+        );
+        TIRES.with(|memo| {
+            let mut memo = memo.borrow_mut();
+            if let Some(i) = memo.iter().position(|(k, _)| *k == key) {
+                let hit = memo.remove(i);
+                let series = Arc::clone(&hit.1);
+                memo.insert(0, hit);
+                return series;
+            }
+            let series = Arc::new(Self::new(v, route, c, start));
+            memo.insert(0, (key, Arc::clone(&series)));
+            memo.truncate(TIRE_MEMO);
+            series
+        })
+    }
+
+    fn new(v: &Vehicle, route: &Route, c: &Conditions, start: f64) -> Self {
+        let n = route.steps();
+        let t = &v.tire;
+        let c_warm = t.c_warm(c.surface);
+        let decay = tire_decay(v, route.dt_s);
+        let mut temp = start;
+        let (mut temp_c, mut c_r) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for _ in 0..n {
+            temp_c.push(temp);
+            c_r.push(rolling_coefficient(c_warm, t.k_cold, temp, t.t_ref_c));
+            if !c.warm_tires {
+                // Closed form in time since departure, as in the source; the
+                // recurrence T_{k+1} = T_end + (T_k − T_end)·e^{−dt/t0} is exact.
+                temp = t.t_end_c + (temp - t.t_end_c) * decay;
+            }
+        }
+        Self { temp_c, c_r }
     }
 }
 
@@ -764,13 +822,12 @@ pub(super) fn lane_step<R: Recorder, const SHARED: bool>(
         room_v: (p.e_max - e) * volt,
         drag_k: inp.drag_k,
     };
-    let (tire_c, c_r) = if s.tire_from_state {
-        (
+    let (tire_c, c_r) = match &s.tire {
+        Some(t) => (t.temp_c[k], t.c_r[k]),
+        None => (
             lane.t_tire,
             rolling_coefficient(p.c_warm, p.v.tire.k_cold, lane.t_tire, p.v.tire.t_ref_c),
-        )
-    } else {
-        (inp.tire_c, inp.c_r)
+        ),
     };
 
     // The drive side: shared where it holds for this lane, else in full.
@@ -991,10 +1048,9 @@ pub(super) fn shared_pass(p: &Plant, s: &Series) -> Vec<Shared> {
             room_v: f64::INFINITY,
             drag_k: inp.drag_k,
         };
-        let c_r = if s.tire_from_state {
-            rolling_coefficient(p.c_warm, tire.k_cold, t_tire, tire.t_ref_c)
-        } else {
-            inp.c_r
+        let c_r = match &s.tire {
+            Some(t) => t.c_r[k],
+            None => rolling_coefficient(p.c_warm, tire.k_cold, t_tire, tire.t_ref_c),
         };
         let a_dem = (inp.target - vel) * p.inv_dt;
         let mut st = p.drive::<true>(k, vel, a_dem, s_pos, h0, c_r, &lim);

@@ -247,6 +247,78 @@ fn simulate_with<R: Recorder>(p: &Plant, s: &Series, heat: Heat, rec: &mut R) ->
     summarize(p, &lane, &kernel::route_sums(p, s, lane.steps))
 }
 
+/// A trip simulated step by step, with the very step of [`simulate`] (for
+/// benchmarks and tools; [`simulate`] runs the same loop without it).
+pub struct Stepper<'a> {
+    plant: Plant<'a>,
+    series: Series,
+    lane: Lane,
+    k: usize,
+}
+
+impl<'a> Stepper<'a> {
+    /// The trip at departure with the heating `heat`.
+    pub fn new(v: &'a Vehicle, route: &'a Route, c: &'a Conditions, heat: Heat) -> Self {
+        let plant = Plant::new(v, route, c);
+        let series = Series::new(v, route, c);
+        let lane = Lane::new(&plant, heat);
+        Self {
+            plant,
+            series,
+            lane,
+            k: 0,
+        }
+    }
+
+    /// Steps simulated so far.
+    pub fn steps(&self) -> usize {
+        self.k
+    }
+
+    /// Simulates the next step; false (and nothing done) once the trip has ended.
+    pub fn step(&mut self) -> bool {
+        if self.lane.done || self.k >= self.plant.route.steps() {
+            return false;
+        }
+        kernel::lane_step::<_, false>(
+            &self.plant,
+            &self.series,
+            &mut self.lane,
+            self.k,
+            &[],
+            &mut record::NoRecord,
+        );
+        self.k += 1;
+        !self.lane.done
+    }
+
+    /// Simulates the next step on a copy of the state and returns the stored
+    /// energy after it, J, leaving `self` as it was (a benchmark of one step).
+    pub fn try_step(&self) -> f64 {
+        let mut lane = self.lane;
+        if self.k < self.plant.route.steps() {
+            kernel::lane_step::<_, false>(
+                &self.plant,
+                &self.series,
+                &mut lane,
+                self.k,
+                &[],
+                &mut record::NoRecord,
+            );
+        }
+        lane.e
+    }
+
+    /// The summary of the steps simulated so far.
+    pub fn summary(&self) -> TripSummary {
+        summarize(
+            &self.plant,
+            &self.lane,
+            &kernel::route_sums(&self.plant, &self.series, self.lane.steps),
+        )
+    }
+}
+
 /// Net stored energy a lane took from the battery, kWh.
 fn net_kwh(p: &Plant, lane: &Lane) -> f64 {
     (p.c.start_soc * p.v.battery.rated_j - lane.e) * (1.0 / 3.6e6)
@@ -530,5 +602,25 @@ mod tests {
             assert_eq!(records.len() as u64, recorded.steps);
         }
         assert!(lanes_checked > 100, "{lanes_checked}");
+    }
+
+    #[test]
+    fn stepper_runs_the_same_trip() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+        for cfg in trips().into_iter().step_by(5) {
+            let t = cfg.resolve(dir, None).unwrap();
+            let (v, route, c) = (&*t.vehicle, &*t.route, &t.conditions);
+            let mut s = Stepper::new(v, route, c, Heat::EnRoute);
+            let before = s.try_step();
+            assert_eq!(s.steps(), 0);
+            assert!(s.step());
+            assert_eq!(s.lane.e, before);
+            while s.step() {}
+            assert!(!s.step());
+            assert_eq!(
+                s.summary(),
+                simulate(v, route, c, Heat::EnRoute, &mut NoRecord)
+            );
+        }
     }
 }
