@@ -24,11 +24,74 @@ pub const RHO0_KGPM3: f64 = 1.225;
 /// 2021 model).
 #[inline]
 pub fn air_density_kgpm3(altitude_m: f64, ambient_c: f64, uses_temperature: bool) -> f64 {
-    let base = RHO0_KGPM3 * (1.0 - 2.256e-5 * altitude_m).max(0.0).powf(5.255);
+    let base = RHO0_KGPM3
+        * (1.0 - ALTITUDE_COEFF_PER_M * altitude_m)
+            .max(0.0)
+            .powf(ALTITUDE_EXPONENT);
     if uses_temperature {
         base * 288.15 / (ambient_c + 273.15)
     } else {
         base
+    }
+}
+
+/// Exponent of the altitude formula.
+const ALTITUDE_EXPONENT: f64 = 5.255;
+/// Its coefficient, 1/m.
+const ALTITUDE_COEFF_PER_M: f64 = 2.256e-5;
+
+/// Binomial coefficients `C(5.255, k)`, k = 0..=8, for [`DensityNear`].
+const DENSITY_SERIES: [f64; 9] = {
+    let mut c = [1.0; 9];
+    let mut k = 1;
+    while k < 9 {
+        c[k] = c[k - 1] * (ALTITUDE_EXPONENT - (k - 1) as f64) / k as f64;
+        k += 1;
+    }
+    c
+};
+
+/// [`air_density_kgpm3`] without the temperature correction, for altitudes
+/// near a reference altitude (a route's base altitude), without a library
+/// `pow` per call: with `x = 1 − 2.256e-5·h = x_ref·(1 + δ)`,
+/// `x^5.255 = x_ref^5.255·(1 + δ)^5.255`, and for `|δ| <= 1/64` (±690 m at
+/// sea level) the binomial series to `δ^8` leaves a truncation below
+/// `|C(5.255, 9)|·δ^9 < 1e-19` relative, and the result agrees with
+/// `air_density_kgpm3` to rounding (about 1e-15 relative, most of it that
+/// function's own rounding of `x`). Farther away it is `air_density_kgpm3`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DensityNear {
+    h_ref: f64,
+    /// `dδ/dh`, 1/m.
+    d_per_m: f64,
+    rho_ref: f64,
+}
+
+impl DensityNear {
+    /// Around absolute altitude `h_ref_m`, m.
+    pub fn new(h_ref_m: f64) -> Self {
+        let x_ref = (1.0 - ALTITUDE_COEFF_PER_M * h_ref_m).max(0.0);
+        Self {
+            h_ref: h_ref_m,
+            d_per_m: -ALTITUDE_COEFF_PER_M / x_ref,
+            rho_ref: air_density_kgpm3(h_ref_m, 15.0, false),
+        }
+    }
+
+    /// Air density at absolute altitude `altitude_m`, kg/m³ (no temperature correction).
+    #[inline]
+    pub fn at(&self, altitude_m: f64) -> f64 {
+        let d = (altitude_m - self.h_ref) * self.d_per_m;
+        // Written so that NaN takes the library path too.
+        if d.abs() > 1.0 / 64.0 || d.is_nan() {
+            return air_density_kgpm3(altitude_m, 15.0, false);
+        }
+        let c = &DENSITY_SERIES;
+        let d2 = d * d;
+        let d4 = d2 * d2;
+        let lo = (c[1] + c[2] * d) + (c[3] + c[4] * d) * d2;
+        let hi = (c[5] + c[6] * d) + (c[7] + c[8] * d) * d2;
+        self.rho_ref + self.rho_ref * (d * (lo + hi * d4))
     }
 }
 
@@ -89,6 +152,25 @@ mod tests {
             1.225 * 288.15 / 258.15,
             epsilon = 1e-12
         );
+    }
+
+    #[test]
+    fn density_near_matches_the_altitude_formula() {
+        for h_ref in [-400.0, 0.0, 400.0, 2500.0] {
+            let near = DensityNear::new(h_ref);
+            let mut h = h_ref - 1200.0;
+            while h < h_ref + 1200.0 {
+                let (got, want) = (near.at(h), air_density_kgpm3(h, 15.0, false));
+                // Rounding only: the reference rounds `1 − 2.256e-5·h` to half an
+                // ulp, which the 5.255th power amplifies to ~6e-16.
+                assert!(
+                    (got - want).abs() <= 1.5e-15 * want,
+                    "{h_ref} {h}: {got} {want}"
+                );
+                h += 0.37;
+            }
+            assert_eq!(near.at(h_ref), air_density_kgpm3(h_ref, 15.0, false));
+        }
     }
 
     #[test]

@@ -345,7 +345,14 @@ impl ElevationProfile {
             Shape::Flat => 0.0,
             Shape::Grid { h } => {
                 let n = h.len() - 1;
-                let x = s_m.rem_euclid(n as f64);
+                let len = n as f64;
+                // Within the first lap `rem_euclid` is the identity (and a
+                // library `fmod` call): skip it there.
+                let x = if (0.0..len).contains(&s_m) {
+                    s_m
+                } else {
+                    s_m.rem_euclid(len)
+                };
                 // `rem_euclid` can round up to exactly `n` for tiny negative
                 // inputs; clamping keeps `i + 1 <= n` in bounds.
                 let i = (x as usize).min(n - 1);

@@ -32,7 +32,9 @@ use super::summary::TripStatus;
 use super::{Conditions, Heat, Route};
 use crate::model::accessories::{Accessories, AccessoryPower};
 use crate::model::battery::{Battery, VoltageCurve};
-use crate::model::forces::{air_density_kgpm3, drag_force_n, grade_force_n, rolling_force_n};
+use crate::model::forces::{
+    air_density_kgpm3, drag_force_n, grade_force_n, rolling_force_n, DensityNear,
+};
 use crate::model::motor::{Efficiency, LossModel};
 use crate::model::tire::{rolling_coefficient, weather_tire_step_c};
 use crate::model::vehicle::Vehicle;
@@ -244,6 +246,8 @@ pub(super) struct Plant<'a> {
     drag_const: Option<f64>,
     rho_flat: Option<f64>,
     base_alt: f64,
+    /// Air density near the base altitude.
+    density: DensityNear,
     wind: f64,
     rho_temp: bool,
     pub(super) flat: bool,
@@ -311,6 +315,7 @@ impl<'a> Plant<'a> {
             drag_const: rho_flat.map(|r| half_cda * r),
             rho_flat,
             base_alt: c.base_altitude_m,
+            density: DensityNear::new(c.base_altitude_m),
             wind: c.head_wind_mps,
             rho_temp: c.air_density_uses_temperature,
             flat,
@@ -492,15 +497,16 @@ impl<'a> Plant<'a> {
         s
     }
 
-    /// Air density of step `k` between elevations `h0` and `h1` (a
-    /// library `pow`: out of line, see `math::exp`).
-    #[inline(never)]
-    fn rho(&self, _k: usize, h0: f64, h1: f64) -> f64 {
-        air_density_kgpm3(
-            self.base_alt + 0.5 * (h0 + h1),
-            self.route.ambient_c[_k],
-            self.rho_temp,
-        )
+    /// Air density of step `k` between elevations `h0` and `h1`, as
+    /// [`air_density_kgpm3`] (within a few ulps, see [`DensityNear`]).
+    #[inline(always)]
+    fn rho(&self, k: usize, h0: f64, h1: f64) -> f64 {
+        let base = self.density.at(self.base_alt + 0.5 * (h0 + h1));
+        if self.rho_temp {
+            base * 288.15 / (self.route.ambient_c[k] + 273.15)
+        } else {
+            base
+        }
     }
 
     /// Regeneration beyond `p_dc_min` (a negative DC power limit): the
