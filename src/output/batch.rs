@@ -296,6 +296,15 @@ pub(crate) fn timeseries_batch_with(
     let mut step: Vec<u32> = Vec::with_capacity(rows);
     let mut time: Vec<f64> = Vec::with_capacity(rows);
     let mut values: Vec<Vec<f32>> = (0..N_STEP).map(|_| Vec::with_capacity(rows)).collect();
+    // Rows go through a small block (in L1) into the columns, one column at
+    // a time: cheaper than pushing every value into its column as it comes.
+    let mut block: Vec<[f32; N_STEP]> = Vec::with_capacity(BLOCK_ROWS);
+    let flush = |block: &mut Vec<[f32; N_STEP]>, values: &mut [Vec<f32>]| {
+        for (c, col) in values.iter_mut().enumerate() {
+            col.extend(block.iter().map(|v| v[c]));
+        }
+        block.clear();
+    };
 
     for (ci, ((id, params, records), &count)) in cells.iter().zip(&counts).enumerate() {
         check_width(ci, axes.names.len(), params.len())?;
@@ -325,12 +334,13 @@ pub(crate) fn timeseries_batch_with(
             // k ≤ u32::MAX, checked above.
             step.push(k as u32);
             time.push(r.time_s);
-            let v = step_values(r);
-            for (col, x) in values.iter_mut().zip(v) {
-                col.push(x);
+            block.push(step_values(r));
+            if block.len() == BLOCK_ROWS {
+                flush(&mut block, &mut values);
             }
         }
     }
+    flush(&mut block, &mut values);
 
     let mut cols: Vec<ArrayRef> = Vec::with_capacity(N_STEP + stored.len() + 3);
     let dict = StringArray::from_iter_values(id_values);
@@ -350,6 +360,9 @@ pub(crate) fn timeseries_batch_with(
     );
     Ok(RecordBatch::try_new(timeseries_schema(axes, kinds), cols)?)
 }
+
+/// Rows per block of [`timeseries_batch_with`]'s transposition.
+const BLOCK_ROWS: usize = 128;
 
 /// The design matrix: `cell_id` Utf8, `cell_index` UInt64, then one column
 /// per resolved parameter by its dotted path (`vehicle.battery.capacity_kwh`),

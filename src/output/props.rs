@@ -8,8 +8,9 @@ use parquet::schema::types::ColumnPath;
 /// Page compression of the Parquet files.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Compression {
-    /// Zstandard, level 3: the default; small files, fast enough to keep up
-    /// with the simulation.
+    /// Zstandard, level 1: the default; small files, fast enough to keep up
+    /// with the simulation (BENCHMARKS.md: level 1 encodes the time series
+    /// about 30 % faster than level 3, for files under 1 % larger).
     #[default]
     Zstd,
     /// Snappy: faster, larger; what some older readers expect.
@@ -23,7 +24,7 @@ pub enum Compression {
 /// one group of the ~30 time-series columns stays a few tens of MB in memory.
 pub const ROW_GROUP_ROWS: usize = 128 * 1024;
 
-/// The default writer properties for `c`: zstd level 3 (or the codec
+/// The default writer properties for `c`: zstd level 1 (or the codec
 /// chosen), Parquet format 2 pages, row groups of [`ROW_GROUP_ROWS`] rows,
 /// dictionary encoding on (the Parquet default, which string and
 /// low-cardinality columns need). Override with
@@ -53,12 +54,17 @@ pub fn writer_properties_for(schema: &Schema, c: Compression) -> WriterPropertie
     b.build()
 }
 
+/// The zstd level of [`Compression::Zstd`].
+const ZSTD_LEVEL: i32 = 1;
+
 fn parquet_compression(c: Compression) -> ParquetCompression {
     match c {
-        // Level 3 is zstd's own default (parquet's `ZstdLevel::default()` is
-        // 1). `try_new` only rejects levels outside -131072..=22, so the
-        // fallback is never taken.
-        Compression::Zstd => ParquetCompression::ZSTD(ZstdLevel::try_new(3).unwrap_or_default()),
+        // Level 1 (zstd's fastest standard level; also parquet's
+        // `ZstdLevel::default()`): see `Compression::Zstd`. `try_new` only
+        // rejects levels outside -131072..=22, so the fallback is never taken.
+        Compression::Zstd => {
+            ParquetCompression::ZSTD(ZstdLevel::try_new(ZSTD_LEVEL).unwrap_or_default())
+        }
         Compression::Snappy => ParquetCompression::SNAPPY,
         Compression::None => ParquetCompression::UNCOMPRESSED,
     }
@@ -75,7 +81,7 @@ mod tests {
         let col = ColumnPath::from("x");
         assert_eq!(
             p.compression(&col),
-            ParquetCompression::ZSTD(ZstdLevel::try_new(3).unwrap())
+            ParquetCompression::ZSTD(ZstdLevel::try_new(1).unwrap())
         );
         assert_eq!(p.max_row_group_row_count(), Some(ROW_GROUP_ROWS));
         assert!(p.dictionary_enabled(&col));
