@@ -122,7 +122,7 @@ fn summary_sweep(bencher: Bencher) {
         .bench(|| run(&plan, &opts, &|_| {}).expect("sweep runs"));
 }
 
-/// A time-series sweep (`benches/specs/timeseries.toml`: 64 cells, one row
+/// A time-series sweep (`benches/specs/timeseries.toml`: 128 cells, one row
 /// per cell and step) on one thread: simulation, time-series and summary
 /// encoding (zstd Parquet), writes. Counters: vehicle-seconds (= rows: one
 /// row per second) and bytes written.

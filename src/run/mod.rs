@@ -23,7 +23,7 @@ use crate::sweep::{Cell, CellId, ParamValue, Plan, Resolver, TimeseriesMode};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::sync_channel;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime};
 
 /// How to run a plan.
@@ -295,6 +295,51 @@ fn design_columns(plan: &Plan, axis_kinds: &[ColumnKind]) -> (Vec<Arc<str>>, Vec
     (names, kinds)
 }
 
+/// Step-record buffers recycled between chunks (time series only). A
+/// cell's records are about 1.3 MB for a 100-minute trip; fresh memory for
+/// every chunk costs a page fault per 4 kB, about a third of a time-series
+/// run. It keeps at most as many buffers as the run has in flight at its
+/// peak, so it adds no memory beyond that peak.
+struct RecordPool {
+    buffers: Mutex<Vec<Vec<StepRecord>>>,
+    cap: usize,
+}
+
+impl RecordPool {
+    fn new(cap: usize) -> Self {
+        Self {
+            buffers: Mutex::new(Vec::new()),
+            cap,
+        }
+    }
+
+    /// An empty buffer with room for `steps` records.
+    fn take(&self, steps: usize) -> Vec<StepRecord> {
+        // A poisoned lock only means a worker panicked holding it; the
+        // vector of buffers is consistent after every single push or pop.
+        let mut v = self
+            .buffers
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .pop()
+            .unwrap_or_default();
+        v.clear();
+        v.reserve_exact(steps);
+        v
+    }
+
+    /// Keeps `v` for a later cell (or drops it when the pool is full).
+    fn give(&self, v: Vec<StepRecord>) {
+        if v.capacity() == 0 {
+            return;
+        }
+        let mut b = self.buffers.lock().unwrap_or_else(|e| e.into_inner());
+        if b.len() < self.cap {
+            b.push(v);
+        }
+    }
+}
+
 /// One cell's result.
 struct CellResult {
     cell: Cell,
@@ -427,6 +472,11 @@ pub fn run(
         .map_err(|_| RunError::Threads(threads))?;
     let (tx, rx) =
         sync_channel::<Result<ChunkDone, OutputError>>(pool.current_num_threads().max(1) * 2);
+    let record_pool = RecordPool::new(if every_s.is_some() {
+        pool.current_num_threads() * chunk_cells as usize
+    } else {
+        0
+    });
 
     let base_done = status.cells_done;
     let mut report = RunReport {
@@ -455,6 +505,7 @@ pub fn run(
                         (k, n),
                         every_s,
                         compression,
+                        &record_pool,
                     );
                     // The writer stops receiving only after an IO error; then nothing is left to do.
                     let _ = tx.send(done);
@@ -526,6 +577,7 @@ fn simulate_chunk(
     (k, n): (u64, u64),
     every_s: Option<f64>,
     compression: output::Compression,
+    record_pool: &RecordPool,
 ) -> Result<ChunkDone, OutputError> {
     let t0 = Instant::now();
     let first = k + chunk * chunk_cells * n;
@@ -540,7 +592,7 @@ fn simulate_chunk(
     // Cells of a chunk in parallel too; `collect` keeps their order.
     let results: Vec<CellResult> = cells
         .into_par_iter()
-        .map(|cell| simulate_cell(plan, resolver, cell, record, design_names))
+        .map(|cell| simulate_cell(plan, resolver, cell, record, design_names, record_pool))
         .collect();
     let simulate_s = t1.elapsed().as_secs_f64();
 
@@ -580,10 +632,14 @@ fn simulate_chunk(
     files.push(output::encode_cells(&batch, &file, compression)?);
     let encode_s = t2.elapsed().as_secs_f64();
     let failed = results.iter().filter(|r| r.summary.is_err()).count() as u64;
+    let cells = results.len() as u64;
+    for r in results {
+        record_pool.give(r.records);
+    }
     Ok(ChunkDone {
         chunk,
         files,
-        cells: results.len() as u64,
+        cells,
         failed,
         ts_rows,
         expand_s,
@@ -598,11 +654,12 @@ fn simulate_cell(
     cell: Cell,
     record: bool,
     design_names: &[Arc<str>],
+    record_pool: &RecordPool,
 ) -> CellResult {
     let mut records = Vec::new();
     let summary = resolver.resolve(&cell).map_err(|e| e.message).map(|trip| {
         if record {
-            records.reserve_exact(trip.route.steps());
+            records = record_pool.take(trip.route.steps());
             run_trip(&trip.vehicle, &trip.route, &trip.conditions, &mut records)
         } else {
             run_trip(&trip.vehicle, &trip.route, &trip.conditions, &mut NoRecord)
