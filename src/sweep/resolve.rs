@@ -7,9 +7,12 @@
 //! the [`TripConfig`] (every non-vehicle axis), the vehicle (`vehicle`,
 //! `technology_year`, `conditions` and the `vehicle.*` overrides) and the
 //! route ([`ROUTE_FIELDS`]). So a 10,000-cell sweep over vehicle parameters
-//! builds each of its few routes once. A cache stops growing at its cap and
-//! then builds on demand: correct, only slower, and memory stays bounded
-//! (a route is ~100 kB). Failures are cached too, as their message.
+//! builds each of its few routes once. A full cache starts over (it is
+//! cleared and refills with what the next cells use, which follows the
+//! grid's order): correct, at most slower, and memory stays bounded however
+//! large the grid. The caps keep that bound small next to the rest of a run
+//! (a vehicle is ~3 kB and builds in microseconds; a route is ~100 kB and
+//! takes a millisecond or more). Failures are cached too, as their message.
 //! A 64-bit key collision would merge two cells' inputs; at 2⁻⁶⁴ per pair
 //! that is accepted.
 
@@ -28,9 +31,10 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
-/// Cache caps (entries): trip configs are small, routes are not.
-const TRIP_CACHE_CAP: usize = 1 << 16;
-const VEHICLE_CACHE_CAP: usize = 1 << 14;
+/// Cache caps (entries): a few MB of trip configs and vehicles at most
+/// (cheap to rebuild), more room for routes (expensive ones).
+const TRIP_CACHE_CAP: usize = 1 << 12;
+const VEHICLE_CACHE_CAP: usize = 1 << 9;
 const ROUTE_CACHE_CAP: usize = 256;
 
 type Built<T> = Result<Arc<T>, Arc<str>>;
@@ -50,9 +54,10 @@ impl<T> Cache<T> {
         }
     }
 
-    /// The cached entry, or `build()`'s result (cached while below the cap).
-    /// The lock is not held while building, so workers build distinct keys
-    /// in parallel; two racing on one key both build it, and one result is kept.
+    /// The cached entry, or `build()`'s result, cached (a full cache is
+    /// cleared first). The lock is not held while building, so workers
+    /// build distinct keys in parallel; two racing on one key both build
+    /// it, and one result is kept.
     fn get_or(&self, key: u64, build: impl FnOnce() -> Result<T, String>) -> Built<T> {
         // A poisoned lock only means another worker panicked while holding
         // it; the map itself is always consistent (single insert/get calls).
@@ -61,11 +66,10 @@ impl<T> Cache<T> {
         }
         let built: Built<T> = build().map(Arc::new).map_err(Arc::from);
         let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
-        if map.len() < self.cap {
-            map.entry(key).or_insert_with(|| built.clone()).clone()
-        } else {
-            built
+        if map.len() >= self.cap && !map.contains_key(&key) {
+            map.clear();
         }
+        map.entry(key).or_insert_with(|| built.clone()).clone()
     }
 
     fn len(&self) -> usize {
@@ -322,5 +326,22 @@ impl Resolver {
         CellError {
             message: format!("cell {}: {message}", self.core.grid.describe(cell)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cache;
+
+    #[test]
+    fn a_full_cache_starts_over_and_stays_bounded() {
+        let cache: Cache<u64> = Cache::new(3);
+        for key in 0..100u64 {
+            assert_eq!(*cache.get_or(key, || Ok(key * 10)).unwrap(), key * 10);
+            assert!(cache.len() <= 3);
+            // A hit returns the cached value, not a rebuilt one.
+            assert_eq!(*cache.get_or(key, || Ok(0)).unwrap(), key * 10);
+        }
+        assert_eq!(&*cache.get_or(7, || Err("bad".into())).unwrap_err(), "bad");
     }
 }
