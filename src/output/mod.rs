@@ -44,7 +44,10 @@ pub use manifest::{
     SCHEMA_VERSION,
 };
 pub use partition::{decode_partition_value, divide_by_partition, partition_path};
-pub use props::{writer_properties, writer_properties_for, Compression, ROW_GROUP_ROWS};
+pub use props::{
+    summary_writer_properties, writer_properties, writer_properties_for, Compression,
+    ROW_GROUP_ROWS,
+};
 pub use write::{
     encode_cells, encode_parquet, encode_partitioned_summary, encode_partitioned_timeseries,
     part_file_name, read_table, remove_temporaries, write_cells, write_encoded,

@@ -57,6 +57,25 @@ pub fn writer_properties_for(schema: &Schema, c: Compression) -> WriterPropertie
 /// The zstd level of [`Compression::Zstd`].
 const ZSTD_LEVEL: i32 = 1;
 
+/// [`writer_properties_for`] for the summary table: also without a
+/// dictionary for its result columns of numbers ([`SUMMARY_COLUMNS`] of
+/// type `Float64` or `UInt64`), whose values are nearly all distinct; a
+/// dictionary there only costs time and memory. Axis and name columns keep
+/// theirs.
+///
+/// [`SUMMARY_COLUMNS`]: super::SUMMARY_COLUMNS
+pub fn summary_writer_properties(schema: &Schema, c: Compression) -> WriterProperties {
+    let mut b = writer_properties_for(schema, c).into_builder();
+    for f in schema.fields() {
+        if matches!(f.data_type(), DataType::Float64 | DataType::UInt64)
+            && super::SUMMARY_COLUMNS.contains(&f.name().as_str())
+        {
+            b = b.set_column_dictionary_enabled(ColumnPath::from(f.name().as_str()), false);
+        }
+    }
+    b.build()
+}
+
 fn parquet_compression(c: Compression) -> ParquetCompression {
     match c {
         // Level 1 (zstd's fastest standard level; also parquet's
@@ -96,5 +115,14 @@ mod tests {
             p.compression(&ColumnPath::from("soc")),
             ParquetCompression::SNAPPY
         );
+        let schema = Schema::new(vec![
+            Field::new("battery_energy_kwh", DataType::Float64, true),
+            Field::new("steps", DataType::UInt64, true),
+            Field::new("vehicle.mass.payload_kg", DataType::Float64, false),
+        ]);
+        let p = summary_writer_properties(&schema, Compression::Zstd);
+        assert!(!p.dictionary_enabled(&ColumnPath::from("battery_energy_kwh")));
+        assert!(!p.dictionary_enabled(&ColumnPath::from("steps")));
+        assert!(p.dictionary_enabled(&ColumnPath::from("vehicle.mass.payload_kg")));
     }
 }

@@ -4,7 +4,7 @@
 use super::batch::{summary_batch_with, timeseries_batch_with, SummaryRow};
 use super::columns::AxisColumns;
 use super::partition::{decode_partition_value, divide_by_partition, partition_path};
-use super::props::{writer_properties_for, Compression};
+use super::props::{summary_writer_properties, writer_properties_for, Compression};
 use super::{io_err, OutputError, Result};
 use crate::sim::record::StepRecord;
 use crate::sweep::cell::{CellId, ParamValue};
@@ -145,10 +145,9 @@ fn encode_part(
     rel_dir: PathBuf,
     file_name: &str,
     batch: &RecordBatch,
-    c: Compression,
+    props: WriterProperties,
 ) -> Result<EncodedFile> {
     let path = rel_dir.join(file_name);
-    let props = writer_properties_for(&batch.schema(), c);
     let data = encode_parquet(batch, props).map_err(|e| match e {
         OutputError::Parquet(source) => OutputError::ParquetFile {
             path: path.clone(),
@@ -207,7 +206,8 @@ pub fn encode_partitioned_summary(
         let part: Vec<SummaryRow> = idx.iter().map(|&i| rows[i]).collect();
         let batch = summary_batch_with(axes, &kinds, &part)?;
         let rel = Path::new(SUMMARY_TABLE).join(partition_path(&axes.partition_keys(&values)));
-        files.push(encode_part(rel, file_name, &batch, c)?);
+        let props = summary_writer_properties(&batch.schema(), c);
+        files.push(encode_part(rel, file_name, &batch, props)?);
     }
     Ok(files)
 }
@@ -248,7 +248,8 @@ pub fn encode_partitioned_timeseries(
             continue;
         }
         let rel = Path::new(TIMESERIES_TABLE).join(partition_path(&axes.partition_keys(&values)));
-        files.push(encode_part(rel, file_name, &batch, c)?);
+        let props = writer_properties_for(&batch.schema(), c);
+        files.push(encode_part(rel, file_name, &batch, props)?);
     }
     Ok(files)
 }
@@ -274,7 +275,8 @@ pub fn write_partitioned_timeseries(
 /// Encodes a design-matrix batch (from [`super::cells_batch`]) as
 /// `cells/<file_name>`, in memory.
 pub fn encode_cells(batch: &RecordBatch, file_name: &str, c: Compression) -> Result<EncodedFile> {
-    encode_part(PathBuf::from(super::CELLS_TABLE), file_name, batch, c)
+    let props = writer_properties_for(&batch.schema(), c);
+    encode_part(PathBuf::from(super::CELLS_TABLE), file_name, batch, props)
 }
 
 /// Writes a design-matrix batch (from [`super::cells_batch`]) to
