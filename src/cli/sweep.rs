@@ -39,7 +39,7 @@ pub struct RunArgs {
     /// Refuse grids larger than this.
     #[arg(long, default_value_t = 10_000_000)]
     max_cells: u64,
-    /// Cells per output chunk (default 4096 summary-only, 32 with time series).
+    /// Cells per output chunk (default 1024 summary-only, 32 with time series).
     #[arg(long)]
     chunk_cells: Option<u64>,
 }

@@ -22,6 +22,7 @@ use crate::sim::summary::TripSummary;
 use crate::sweep::{Cell, CellId, ParamValue, Plan, Resolver, TimeseriesMode};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::sync_channel;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime};
@@ -39,7 +40,7 @@ pub struct RunOptions {
     pub resume: bool,
     /// Replace an existing output of a different spec.
     pub force: bool,
-    /// Cells per chunk (`None`: 4096 summary-only, 32 with time series).
+    /// Cells per chunk (`None`: 1024 summary-only, 32 with time series).
     pub chunk_cells: Option<u64>,
 }
 
@@ -392,8 +393,13 @@ pub fn run(
     let shard_prefix = format!("part-{k}of{n}-");
     let key = Manifest::shard_key(k as u32, n as u32);
     let timeseries = plan.spec.output.timeseries;
+    // Summary-only chunks of 1024 cells: a chunk's results and its Parquet
+    // encoding are a few MB per worker, and the allocator's steady state
+    // (peak memory, flat however large the grid) is reached within a few
+    // chunks (BENCHMARKS.md: 4096-cell chunks needed more than a 10,000-cell
+    // sweep has to get there, and a higher peak).
     let default_chunk = if timeseries == TimeseriesMode::Off {
-        4096
+        1024
     } else {
         32
     };
@@ -470,8 +476,11 @@ pub fn run(
         .num_threads(threads)
         .build()
         .map_err(|_| RunError::Threads(threads))?;
-    let (tx, rx) =
-        sync_channel::<Result<ChunkDone, OutputError>>(pool.current_num_threads().max(1) * 2);
+    // A rendezvous channel: a finished chunk waits in its producer until
+    // the writer takes it, so at most one chunk per worker is in memory
+    // (a queue of finished chunks would fill whenever writing lags, and
+    // memory would then depend on the grid's size).
+    let (tx, rx) = sync_channel::<Result<ChunkDone, OutputError>>(0);
     let record_pool = RecordPool::new(if every_s.is_some() {
         pool.current_num_threads() * chunk_cells as usize
     } else {
@@ -490,28 +499,46 @@ pub fn run(
     };
     let mut first_error: Option<RunError> = None;
 
+    let next = AtomicUsize::new(0);
     std::thread::scope(|scope| {
-        let producer = scope.spawn(|| {
-            pool.install(|| {
-                todo.par_iter().for_each_with(tx, |tx, &chunk| {
-                    let done = simulate_chunk(
-                        plan,
-                        &resolver,
-                        &axes,
-                        &design_names,
-                        &design_kinds,
-                        chunk,
-                        chunk_cells,
-                        (k, n),
-                        every_s,
-                        compression,
-                        &record_pool,
-                    );
-                    // The writer stops receiving only after an IO error; then nothing is left to do.
-                    let _ = tx.send(done);
-                });
-            });
-        });
+        // One dispatcher per worker thread takes the next chunk and runs it
+        // in the pool (its cells in parallel): at most that many chunks are
+        // in flight, however many the grid has. (A parallel iterator over
+        // the chunks would let a worker waiting inside one chunk steal and
+        // start another, so memory would grow with the number of chunks.)
+        let producers: Vec<_> = (0..pool.current_num_threads().max(1))
+            .map(|_| {
+                let tx = tx.clone();
+                let (next, todo, pool) = (&next, &todo, &pool);
+                let (resolver, axes, record_pool) = (&resolver, &axes, &record_pool);
+                let (design_names, design_kinds) = (&design_names, &design_kinds);
+                scope.spawn(move || {
+                    while let Some(&chunk) = todo.get(next.fetch_add(1, Ordering::Relaxed)) {
+                        let done = pool.install(|| {
+                            simulate_chunk(
+                                plan,
+                                resolver,
+                                axes,
+                                design_names,
+                                design_kinds,
+                                chunk,
+                                chunk_cells,
+                                (k, n),
+                                every_s,
+                                compression,
+                                record_pool,
+                            )
+                        });
+                        // The writer stops receiving only after an IO error;
+                        // then nothing is left to do.
+                        if tx.send(done).is_err() {
+                            break;
+                        }
+                    }
+                })
+            })
+            .collect();
+        drop(tx);
         let mut done_cells = base_done;
         for msg in rx {
             if first_error.is_some() {
@@ -547,7 +574,9 @@ pub fn run(
                 first_error = Some(e);
             }
         }
-        let _ = producer.join();
+        for p in producers {
+            let _ = p.join();
+        }
     });
     if let Some(e) = first_error {
         status.status = ShardState::Failed;
@@ -624,18 +653,21 @@ fn simulate_chunk(
         ts_rows = ts_files.iter().map(|f| f.rows).sum();
         files.extend(ts_files);
     }
+    drop(rows);
+    let failed = results.iter().filter(|r| r.summary.is_err()).count() as u64;
+    let cells = results.len() as u64;
+    // The design rows move out of the results (no copies); the record
+    // buffers go back to the pool.
     let design: Vec<(CellId, u64, Vec<ParamValue>)> = results
-        .iter()
-        .map(|r| (r.cell.id, r.cell.index, r.design.clone()))
+        .into_iter()
+        .map(|r| {
+            record_pool.give(r.records);
+            (r.cell.id, r.cell.index, r.design)
+        })
         .collect();
     let batch = output::cells_batch_with_kinds(design_names, Some(design_kinds), &design)?;
     files.push(output::encode_cells(&batch, &file, compression)?);
     let encode_s = t2.elapsed().as_secs_f64();
-    let failed = results.iter().filter(|r| r.summary.is_err()).count() as u64;
-    let cells = results.len() as u64;
-    for r in results {
-        record_pool.give(r.records);
-    }
     Ok(ChunkDone {
         chunk,
         files,
