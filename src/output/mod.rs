@@ -45,7 +45,10 @@ pub use manifest::{
     SCHEMA_VERSION,
 };
 pub use partition::{decode_partition_value, divide_by_partition, partition_path};
-pub use props::{writer_properties, writer_properties_for, Compression, ROW_GROUP_ROWS};
+pub use props::{
+    summary_writer_properties, writer_properties, writer_properties_for, Compression,
+    ROW_GROUP_ROWS,
+};
 pub use totals::{table_totals, TableTotals};
 pub use write::{
     encode_cells, encode_parquet, encode_partitioned_summary, encode_partitioned_timeseries,

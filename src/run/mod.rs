@@ -22,8 +22,9 @@ use crate::sim::summary::TripSummary;
 use crate::sweep::{Cell, CellId, ParamValue, Plan, Resolver, TimeseriesMode};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::sync_channel;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime};
 
 /// How to run a plan.
@@ -39,7 +40,7 @@ pub struct RunOptions {
     pub resume: bool,
     /// Replace an existing output of a different spec.
     pub force: bool,
-    /// Cells per chunk (`None`: 4096 summary-only, 32 with time series).
+    /// Cells per chunk (`None`: 1024 summary-only, 32 with time series).
     pub chunk_cells: Option<u64>,
 }
 
@@ -295,6 +296,51 @@ fn design_columns(plan: &Plan, axis_kinds: &[ColumnKind]) -> (Vec<Arc<str>>, Vec
     (names, kinds)
 }
 
+/// Step-record buffers recycled between chunks (time series only). A
+/// cell's records are about 1.3 MB for a 100-minute trip; fresh memory for
+/// every chunk costs a page fault per 4 kB, about a third of a time-series
+/// run. It keeps at most as many buffers as the run has in flight at its
+/// peak, so it adds no memory beyond that peak.
+struct RecordPool {
+    buffers: Mutex<Vec<Vec<StepRecord>>>,
+    cap: usize,
+}
+
+impl RecordPool {
+    fn new(cap: usize) -> Self {
+        Self {
+            buffers: Mutex::new(Vec::new()),
+            cap,
+        }
+    }
+
+    /// An empty buffer with room for `steps` records.
+    fn take(&self, steps: usize) -> Vec<StepRecord> {
+        // A poisoned lock only means a worker panicked holding it; the
+        // vector of buffers is consistent after every single push or pop.
+        let mut v = self
+            .buffers
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .pop()
+            .unwrap_or_default();
+        v.clear();
+        v.reserve_exact(steps);
+        v
+    }
+
+    /// Keeps `v` for a later cell (or drops it when the pool is full).
+    fn give(&self, v: Vec<StepRecord>) {
+        if v.capacity() == 0 {
+            return;
+        }
+        let mut b = self.buffers.lock().unwrap_or_else(|e| e.into_inner());
+        if b.len() < self.cap {
+            b.push(v);
+        }
+    }
+}
+
 /// One cell's result.
 struct CellResult {
     cell: Cell,
@@ -348,8 +394,13 @@ pub fn run(
     output::remove_temporaries(&root, Some(&[shard_prefix.as_str(), mfile.as_str()]))?;
     let key = Manifest::shard_key(k as u32, n as u32);
     let timeseries = plan.spec.output.timeseries;
+    // Summary-only chunks of 1024 cells: a chunk's results and its Parquet
+    // encoding are a few MB per worker, and the allocator's steady state
+    // (peak memory, flat however large the grid) is reached within a few
+    // chunks (BENCHMARKS.md: 4096-cell chunks needed more than a 10,000-cell
+    // sweep has to get there, and a higher peak).
     let default_chunk = if timeseries == TimeseriesMode::Off {
-        4096
+        1024
     } else {
         32
     };
@@ -426,8 +477,16 @@ pub fn run(
         .num_threads(threads)
         .build()
         .map_err(|_| RunError::Threads(threads))?;
-    let (tx, rx) =
-        sync_channel::<Result<ChunkDone, OutputError>>(pool.current_num_threads().max(1) * 2);
+    // A rendezvous channel: a finished chunk waits in its producer until
+    // the writer takes it, so at most one chunk per worker is in memory
+    // (a queue of finished chunks would fill whenever writing lags, and
+    // memory would then depend on the grid's size).
+    let (tx, rx) = sync_channel::<Result<ChunkDone, OutputError>>(0);
+    let record_pool = RecordPool::new(if every_s.is_some() {
+        pool.current_num_threads() * chunk_cells as usize
+    } else {
+        0
+    });
 
     let base_done = status.cells_done;
     let mut report = RunReport {
@@ -441,27 +500,46 @@ pub fn run(
     };
     let mut first_error: Option<RunError> = None;
 
+    let next = AtomicUsize::new(0);
     std::thread::scope(|scope| {
-        let producer = scope.spawn(|| {
-            pool.install(|| {
-                todo.par_iter().for_each_with(tx, |tx, &chunk| {
-                    let done = simulate_chunk(
-                        plan,
-                        &resolver,
-                        &axes,
-                        &design_names,
-                        &design_kinds,
-                        chunk,
-                        chunk_cells,
-                        (k, n),
-                        every_s,
-                        compression,
-                    );
-                    // The writer stops receiving only after an IO error; then nothing is left to do.
-                    let _ = tx.send(done);
-                });
-            });
-        });
+        // One dispatcher per worker thread takes the next chunk and runs it
+        // in the pool (its cells in parallel): at most that many chunks are
+        // in flight, however many the grid has. (A parallel iterator over
+        // the chunks would let a worker waiting inside one chunk steal and
+        // start another, so memory would grow with the number of chunks.)
+        let producers: Vec<_> = (0..pool.current_num_threads().max(1))
+            .map(|_| {
+                let tx = tx.clone();
+                let (next, todo, pool) = (&next, &todo, &pool);
+                let (resolver, axes, record_pool) = (&resolver, &axes, &record_pool);
+                let (design_names, design_kinds) = (&design_names, &design_kinds);
+                scope.spawn(move || {
+                    while let Some(&chunk) = todo.get(next.fetch_add(1, Ordering::Relaxed)) {
+                        let done = pool.install(|| {
+                            simulate_chunk(
+                                plan,
+                                resolver,
+                                axes,
+                                design_names,
+                                design_kinds,
+                                chunk,
+                                chunk_cells,
+                                (k, n),
+                                every_s,
+                                compression,
+                                record_pool,
+                            )
+                        });
+                        // The writer stops receiving only after an IO error;
+                        // then nothing is left to do.
+                        if tx.send(done).is_err() {
+                            break;
+                        }
+                    }
+                })
+            })
+            .collect();
+        drop(tx);
         let mut done_cells = base_done;
         for msg in rx {
             if first_error.is_some() {
@@ -497,7 +575,9 @@ pub fn run(
                 first_error = Some(e);
             }
         }
-        let _ = producer.join();
+        for p in producers {
+            let _ = p.join();
+        }
     });
     if let Some(e) = first_error {
         status.status = ShardState::Failed;
@@ -527,6 +607,7 @@ fn simulate_chunk(
     (k, n): (u64, u64),
     every_s: Option<f64>,
     compression: output::Compression,
+    record_pool: &RecordPool,
 ) -> Result<ChunkDone, OutputError> {
     let t0 = Instant::now();
     let first = k + chunk * chunk_cells * n;
@@ -541,7 +622,7 @@ fn simulate_chunk(
     // Cells of a chunk in parallel too; `collect` keeps their order.
     let results: Vec<CellResult> = cells
         .into_par_iter()
-        .map(|cell| simulate_cell(plan, resolver, cell, record, design_names))
+        .map(|cell| simulate_cell(plan, resolver, cell, record, design_names, record_pool))
         .collect();
     let simulate_s = t1.elapsed().as_secs_f64();
 
@@ -573,18 +654,25 @@ fn simulate_chunk(
         ts_rows = ts_files.iter().map(|f| f.rows).sum();
         files.extend(ts_files);
     }
+    drop(rows);
+    let failed = results.iter().filter(|r| r.summary.is_err()).count() as u64;
+    let cells = results.len() as u64;
+    // The design rows move out of the results (no copies); the record
+    // buffers go back to the pool.
     let design: Vec<(CellId, u64, Vec<ParamValue>)> = results
-        .iter()
-        .map(|r| (r.cell.id, r.cell.index, r.design.clone()))
+        .into_iter()
+        .map(|r| {
+            record_pool.give(r.records);
+            (r.cell.id, r.cell.index, r.design)
+        })
         .collect();
     let batch = output::cells_batch_with_kinds(design_names, Some(design_kinds), &design)?;
     files.push(output::encode_cells(&batch, &file, compression)?);
     let encode_s = t2.elapsed().as_secs_f64();
-    let failed = results.iter().filter(|r| r.summary.is_err()).count() as u64;
     Ok(ChunkDone {
         chunk,
         files,
-        cells: results.len() as u64,
+        cells,
         failed,
         ts_rows,
         expand_s,
@@ -599,11 +687,12 @@ fn simulate_cell(
     cell: Cell,
     record: bool,
     design_names: &[Arc<str>],
+    record_pool: &RecordPool,
 ) -> CellResult {
     let mut records = Vec::new();
     let summary = resolver.resolve(&cell).map_err(|e| e.message).map(|trip| {
         if record {
-            records.reserve_exact(trip.route.steps());
+            records = record_pool.take(trip.route.steps());
             run_trip(&trip.vehicle, &trip.route, &trip.conditions, &mut records)
         } else {
             run_trip(&trip.vehicle, &trip.route, &trip.conditions, &mut NoRecord)
