@@ -2,8 +2,10 @@
 //!
 //! - [`Series`]: what does not depend on the state, per step, once per trip
 //!   and shared by every heating candidate: the accessory load, the tire
-//!   temperature and C_r of the 2021 model (a lag in time since departure),
-//!   the drag factor where the air density depends on ambient only.
+//!   temperature and C_r of the 2021 model (a lag in time since departure;
+//!   [`TireSeries`], memoized per thread by its exact inputs), the drag
+//!   factor where the air density depends on ambient only. On hilly routes
+//!   the air density comes from [`DensityNear`], without a `pow` per step.
 //! - [`Plant`]: the vehicle's constants, with the divisions by constants
 //!   turned into multiplications once.
 //! - [`Lane`]: one simulation (one heating candidate): battery state,
