@@ -241,27 +241,6 @@ fn axis_kinds(plan: &Plan) -> Vec<ColumnKind> {
         .collect()
 }
 
-/// Trip parameters always present in the design matrix, from the resolved
-/// config, besides those the spec sets.
-const DESIGN_FIELDS: [&str; 16] = [
-    "vehicle",
-    "driver",
-    "season",
-    "climate",
-    "terrain",
-    "mean_abs_grade",
-    "seed",
-    "surface",
-    "base_altitude_m",
-    "head_wind_mps",
-    "air_density_uses_temperature",
-    "heating",
-    "technology_year",
-    "variant",
-    "dt_s",
-    "conditions",
-];
-
 /// The default trip config as a TOML table (its always-present fields).
 fn default_config_table() -> toml::Table {
     // Serialising a plain struct of scalars cannot fail; an empty table
@@ -270,7 +249,7 @@ fn default_config_table() -> toml::Table {
 }
 
 /// The design-matrix columns: every parameter the spec sets, then the
-/// always-present trip fields it does not set.
+/// trip fields with a default value that it does not set.
 fn design_columns(plan: &Plan, axis_kinds: &[ColumnKind]) -> (Vec<Arc<str>>, Vec<ColumnKind>) {
     let mut names: Vec<Arc<str>> = Vec::new();
     let mut kinds = Vec::new();
@@ -284,8 +263,10 @@ fn design_columns(plan: &Plan, axis_kinds: &[ColumnKind]) -> (Vec<Arc<str>>, Vec
         names.push(k.clone());
         kinds.push(*kind);
     }
+    // Every trip field the default config holds (the `Option` fields it
+    // leaves out appear only where the spec sets them).
     let defaults = default_config_table();
-    for f in DESIGN_FIELDS {
+    for f in crate::sweep::TRIP_FIELDS {
         if !names.iter().any(|n| &**n == f) {
             if let Some(v) = defaults.get(f).and_then(ParamValue::from_toml) {
                 names.push(Arc::from(f));
