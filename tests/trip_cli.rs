@@ -278,7 +278,15 @@ fn timeseries_parquet_matches_the_summary() {
     // Stored energy taken exceeds the DC energy delivered (battery losses).
     let dc_kwh = sum("battery_kw") / 3600.0;
     assert!(dc_kwh < summary["battery_energy_kwh"].as_f64().unwrap());
-    assert!(!dir.path().join("t/.ts.parquet.tmp").exists());
+    // Written under a temporary name and renamed: nothing else is left.
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(
+        left.iter().all(|n| !n.to_string_lossy().contains(".tmp")),
+        "{left:?}"
+    );
     let bad = evsweep(dir.path(), &["trip", "--timeseries", "ts.txt"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains(".csv or .parquet"));
