@@ -1,8 +1,9 @@
 //! Profiling and result-comparison driver for the step loop.
 //!
-//! - `cargo run --release --example prof [-- N [auto]]`: runs the winter
-//!   passive small-car trip N times (default 3000) with a fixed heating
-//!   strategy (preheat) or `auto`, and prints the time per trip. Made for
+//! - `cargo run --release --example prof [-- N [auto|preheat] [VEHICLE]
+//!   [DRIVER]]`: runs the winter trip (flat; default the passive small car)
+//!   N times (default 3000) with a fixed heating strategy (preheat) or
+//!   `auto`, and prints the time per trip. Made for
 //!   `perf record -g` and `valgrind --tool=callgrind` (use a small N there).
 //! - `cargo run --release --example prof -- time [REPS]`: times each benchmark
 //!   trip (both vehicles × three drivers, winter, flat; preheat and auto)
@@ -37,9 +38,16 @@ fn main() {
     } else {
         HeatingStrategy::Preheat
     };
+    let vehicle = args.get(2).map_or("small_car", String::as_str);
+    let driver = match args.get(3).map(String::as_str) {
+        None | Some("passive") => Driver::Passive,
+        Some("standard") => Driver::Standard,
+        Some("aggressive") => Driver::Aggressive,
+        Some(other) => panic!("driver {other:?}: passive, standard or aggressive"),
+    };
     let c = TripConfig {
-        vehicle: "small_car".into(),
-        driver: Driver::Passive,
+        vehicle: vehicle.into(),
+        driver,
         season: Season::Winter,
         terrain: TerrainKind::Flat,
         heating,

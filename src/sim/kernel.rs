@@ -451,6 +451,7 @@ impl<'a> Plant<'a> {
             p_dc: 0.0,
             p_dc_free: 0.0,
             friction_w: 0.0,
+            within_motor: true,
             feasible: true,
         };
         let v = self.v;
@@ -462,10 +463,11 @@ impl<'a> Plant<'a> {
             s.p_el = p_el;
             s.p_dc = p_dc;
             s.p_dc_free = p_dc;
-            s.feasible = omega <= v.motor.max_speed_radps()
+            s.within_motor = omega <= v.motor.max_speed_radps()
                 && torque <= self.max_torque_nm(omega)
-                && p_dc <= v.inverter.peak_power_w
-                && (SHARED || p_dc + lim.p_other <= v.battery.max_discharge_w);
+                && p_dc <= v.inverter.peak_power_w;
+            s.feasible =
+                s.within_motor && (SHARED || p_dc + lim.p_other <= v.battery.max_discharge_w);
         } else if p_wheel < 0.0 {
             // Recuperation first, within the generator's torque limit ...
             let mut torque = (f_sum * self.torque_per_n_generating).max(-self.max_torque_nm(omega));
@@ -543,32 +545,144 @@ impl<'a> Plant<'a> {
         }
     }
 
-    /// Trace miss (MODEL.md §1): the largest feasible acceleration, by
-    /// bisection between coasting (or stopping) and the demand `a_dem`,
-    /// whose step `first` was infeasible. `None` when not even coasting to
-    /// a stop is feasible. Also returns the largest DC power among the
-    /// evaluations within the motor's limits that drive (for `SHARED`: a
-    /// candidate whose discharge limit holds for it gets the same verdicts).
+    /// Relative slack, `(limit − value)/limit`, of a drive step against
+    /// limit `bound` (a step that does not drive counts as at zero torque
+    /// and DC power): ≥ 0 where that limit holds. Guides
+    /// [`Plant::limit_search`]; the verdict stays [`DriveStep::feasible`].
+    #[inline(always)]
+    fn slack(&self, st: &DriveStep, lim: &Limits, bound: Bound) -> f64 {
+        let (torque, p_dc) = if st.p_wheel > 0.0 {
+            (st.torque, st.p_dc)
+        } else {
+            (0.0, 0.0)
+        };
+        match bound {
+            Bound::Speed => {
+                let w_max = self.v.motor.max_speed_radps();
+                (w_max - st.omega) / w_max
+            }
+            Bound::Torque => {
+                let t_max = self.max_torque_nm(st.omega);
+                (t_max - torque) / t_max
+            }
+            Bound::Inverter => {
+                let p_max = self.v.inverter.peak_power_w;
+                (p_max - p_dc) / p_max
+            }
+            Bound::Battery => {
+                let b_max = self.battery().max_discharge_w;
+                (b_max - (p_dc + lim.p_other)) / b_max
+            }
+        }
+    }
+
+    /// The limit a search for an infeasible step `first` follows: the one
+    /// with the least slack there, among the motor's and inverter's and
+    /// unless `SHARED` the battery's.
+    #[inline(always)]
+    fn binding<const SHARED: bool>(&self, first: &DriveStep, lim: &Limits) -> Bound {
+        let mut best = (Bound::Speed, self.slack(first, lim, Bound::Speed));
+        let others: &[Bound] = if SHARED {
+            &[Bound::Torque, Bound::Inverter]
+        } else {
+            &[Bound::Torque, Bound::Inverter, Bound::Battery]
+        };
+        for &b in others {
+            let g = self.slack(first, lim, b);
+            if g < best.1 {
+                best = (b, g);
+            }
+        }
+        best.0
+    }
+
+    /// Trace miss (MODEL.md §1): the largest feasible acceleration between
+    /// coasting (or stopping) and the demand `a_dem`, whose step `first`
+    /// was infeasible. `None` when not even coasting to a stop is feasible.
+    /// Also returns the largest DC power among the evaluations within the
+    /// motor's limits that drive.
+    ///
+    /// With `SHARED` (the shared pass) only the motor's and inverter's
+    /// limits count. A candidate (not `SHARED`) first searches exactly as
+    /// the shared pass does; if its discharge limit holds at every
+    /// evaluation that drove within the motor's limits (the test
+    /// [`lane_step`] makes on the shared pass's step), the verdicts it
+    /// would have had with that limit are the same, and so is the answer.
+    /// Only where the limit binds does it search again with it.
     #[cold]
     #[inline(never)]
-    #[allow(clippy::too_many_arguments)]
     fn trace_miss<const SHARED: bool>(
         &self,
-        k: usize,
-        vel: f64,
+        at: &At,
         a_dem: f64,
-        s_pos: f64,
-        h0: f64,
-        c_r: f64,
         lim: &Limits,
-        first_sin_a: f64,
+        first: &DriveStep,
     ) -> Option<(DriveStep, f64)> {
+        if SHARED {
+            return self
+                .limit_search::<true>(at, a_dem, lim, first)
+                .map(|(_, st, peak)| (st, peak));
+        }
+        if !first.within_motor {
+            // (None: not even coasting to a stop within the motor's limits,
+            // so not within all limits either.)
+            let (a, st, peak) = self.limit_search::<true>(at, a_dem, lim, first)?;
+            if peak + lim.p_other <= self.battery().max_discharge_w {
+                // A driving step is the same with or without the battery's
+                // limits once they hold; regeneration has the charge limit.
+                let st = if st.p_wheel > 0.0 {
+                    st
+                } else {
+                    self.drive::<false>(at.k, at.vel, a, at.s_pos, at.h0, at.c_r, lim)
+                };
+                return Some((st, peak));
+            }
+        }
+        self.limit_search::<false>(at, a_dem, lim, first)
+            .map(|(_, st, peak)| (st, peak))
+    }
+
+    /// The search of [`Plant::trace_miss`] under the limits of
+    /// `drive::<SHARED>`: the largest feasible acceleration, its step, and
+    /// the largest DC power among the evaluations within the motor's limits
+    /// that drive.
+    ///
+    /// It keeps a bracket `[lo, hi]`, `lo` feasible and `hi` not, and
+    /// follows the [`Plant::slack`] of the limit the infeasible end breaks
+    /// most ([`Plant::binding`]; it switches when an infeasible point
+    /// breaks another): the secant through the last two points, else
+    /// regula falsi on the bracket with the Illinois modification (the end
+    /// kept twice in a row has its slack halved), else bisection, and
+    /// bisection after three evaluations that neither halved the bracket
+    /// nor cut the slack to a quarter. The slack is smooth in the
+    /// acceleration along one limit, so the secant converges superlinearly:
+    /// 3 to 4 evaluations instead of bisection's 40. It aims at a slack of
+    /// `TRACE_MISS_TARGET` and stops once `lo`'s slack is below
+    /// `TRACE_MISS_MARGIN` (1e-12: at the limit to rounding) or the bracket
+    /// is as narrow as 40 bisections leave it, so its answer lies at least
+    /// as close to the limit as bisection's did (results moved by at most
+    /// 1.5e-13 relative against the bisection).
+    #[inline(always)]
+    fn limit_search<const SHARED: bool>(
+        &self,
+        at: &At,
+        a_dem: f64,
+        lim: &Limits,
+        first: &DriveStep,
+    ) -> Option<(f64, DriveStep, f64)> {
+        let At {
+            k,
+            vel,
+            s_pos,
+            h0,
+            c_r,
+        } = *at;
         let v = self.v;
         let dt = self.dt;
         let mut peak = f64::NEG_INFINITY;
         let mut eval = |a: f64| {
             let st = self.drive::<SHARED>(k, vel, a, s_pos, h0, c_r, lim);
-            if st.feasible && st.p_wheel > 0.0 {
+            if st.within_motor && st.p_wheel > 0.0 {
                 peak = peak.max(st.p_dc);
             }
             st
@@ -580,7 +694,7 @@ impl<'a> Plant<'a> {
             vel,
             self.wind,
         ) + rolling_force_n(c_r, self.m, 1.0);
-        let a_zero = -(resist + grade_force_n(self.m, first_sin_a)) / self.m_frot;
+        let a_zero = -(resist + grade_force_n(self.m, first.sin_a)) / self.m_frot;
         let mut lo = a_zero.max(-vel / dt).min(a_dem);
         let mut lo_step = eval(lo);
         if !lo_step.feasible {
@@ -592,19 +706,121 @@ impl<'a> Plant<'a> {
             // meet the demand (e.g. its loads exceed its power limit).
             return None;
         }
+        // The search follows the slack of the limit the infeasible end
+        // broke most, aiming at a slack of TARGET (inside the stopping
+        // band, so that the point that ends it lies on the feasible side).
+        let mut bound = self.binding::<SHARED>(first, lim);
+        let gap = |st: &DriveStep, b: Bound| self.slack(st, lim, b) - TRACE_MISS_TARGET;
         let mut hi = a_dem;
-        for _ in 0..40 {
+        let (g0, g1) = (gap(first, bound), gap(&lo_step, bound));
+        // Gaps of the ends (`g_lo` ≥ −TARGET, `g_hi` < 0 as verdicts go;
+        // either may have been halved), the last two points evaluated (for
+        // the secant), the gap at `lo` as evaluated.
+        let (mut g_lo, mut g_hi) = (g1, g0);
+        let (mut xa, mut ga, mut xb, mut gb) = (hi, g0, lo, g1);
+        let mut m_lo = g1;
+        let tol = (hi - lo) * TRACE_MISS_WIDTH;
+        // Which end moved last: 1 lo, -1 hi, 0 neither yet.
+        let mut last = 0i8;
+        // Evaluations without progress (the bracket halving, or the gap
+        // falling to a quarter), and the bracket's width at the last.
+        let (mut slow, mut w_ref) = (0u8, hi - lo);
+        for _ in 0..TRACE_MISS_MAX_EVALS {
+            if hi - lo <= tol || m_lo <= TRACE_MISS_MARGIN - TRACE_MISS_TARGET {
+                break;
+            }
             let mid = 0.5 * (lo + hi);
-            let m = eval(mid);
-            if m.feasible {
-                lo = mid;
-                lo_step = m;
+            let inside = |x: f64| x > lo && x < hi;
+            let x = if slow >= 3 {
+                mid
             } else {
-                hi = mid;
+                // The secant through the last two points, ...
+                let secant = xb - gb * ((xb - xa) / (gb - ga));
+                // ... else regula falsi on the bracket, else bisection.
+                let falsi = lo + (hi - lo) * (g_lo / (g_lo - g_hi));
+                if inside(secant) {
+                    secant
+                } else if inside(falsi) {
+                    falsi
+                } else {
+                    mid
+                }
+            };
+            let m = eval(x);
+            let mut g = gap(&m, bound);
+            let progress = g.abs() <= 0.25 * gb.abs();
+            if m.feasible {
+                lo = x;
+                lo_step = m;
+                g_lo = g;
+                m_lo = g;
+                if last == 1 {
+                    g_hi *= 0.5;
+                }
+                last = 1;
+            } else {
+                hi = x;
+                if g >= 0.0 {
+                    // Another limit decided: follow the one broken most
+                    // here, from the ends' gaps under it.
+                    bound = self.binding::<SHARED>(&m, lim);
+                    g = gap(&m, bound);
+                    g_lo = gap(&lo_step, bound);
+                    m_lo = g_lo;
+                    (xb, gb) = (lo, g_lo);
+                }
+                g_hi = g;
+                if last == -1 {
+                    g_lo *= 0.5;
+                }
+                last = -1;
+            }
+            (xa, ga, xb, gb) = (xb, gb, x, g);
+            if progress || hi - lo <= 0.5 * w_ref {
+                (slow, w_ref) = (0, hi - lo);
+            } else {
+                slow += 1;
+                if slow > 3 {
+                    (slow, w_ref) = (0, hi - lo);
+                }
             }
         }
-        Some((lo_step, peak))
+        Some((lo, lo_step, peak))
     }
+}
+
+/// The trace-miss search ([`Plant::limit_search`]) stops when its bracket
+/// is this fraction of its start (40 bisections' worth) ...
+const TRACE_MISS_WIDTH: f64 = 1.0 / (1u64 << 40) as f64;
+/// ... or when the feasible end's relative slack is below this ...
+const TRACE_MISS_MARGIN: f64 = 1e-12;
+/// ... and aims at this slack, in the middle of that band.
+const TRACE_MISS_TARGET: f64 = 0.5 * TRACE_MISS_MARGIN;
+/// ... and after this many evaluations in any case.
+const TRACE_MISS_MAX_EVALS: usize = 64;
+
+/// Where a drive step starts: step `k`, speed `vel`, position `s_pos`,
+/// elevation `h0`, and `c_r` at the step's tire temperature.
+#[derive(Debug, Clone, Copy)]
+struct At {
+    k: usize,
+    vel: f64,
+    s_pos: f64,
+    h0: f64,
+    c_r: f64,
+}
+
+/// A limit of the drive side (see [`Plant::slack`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Bound {
+    /// The motor's top speed.
+    Speed,
+    /// The motor's torque envelope.
+    Torque,
+    /// The inverter's peak DC power.
+    Inverter,
+    /// The battery's discharge limit, net of the other loads.
+    Battery,
 }
 
 /// The battery's limits on one drive step.
@@ -649,6 +865,9 @@ struct DriveStep {
     /// Regeneration: the DC power before the charge and inverter limits.
     p_dc_free: f64,
     friction_w: f64,
+    /// Within the motor's and inverter's limits (true where it does not drive).
+    within_motor: bool,
+    /// Within every limit `drive` tested.
     feasible: bool,
 }
 
@@ -883,9 +1102,14 @@ pub(super) fn lane_step<R: Recorder, const SHARED: bool>(
             if !st.feasible {
                 // Trace miss: accelerate at the limit (the largest feasible a).
                 lane.acc.miss_steps += 1;
-                match p.trace_miss::<false>(
-                    k, lane.vel, a_dem, lane.s_pos, lane.h0, c_r, &lim, st.sin_a,
-                ) {
+                let at = At {
+                    k,
+                    vel: lane.vel,
+                    s_pos: lane.s_pos,
+                    h0: lane.h0,
+                    c_r,
+                };
+                match p.trace_miss::<false>(&at, a_dem, &lim, &st) {
                     Some((m, _)) => st = m,
                     None => {
                         lane.status = TripStatus::BatteryEmpty;
@@ -1069,7 +1293,14 @@ pub(super) fn shared_pass(p: &Plant, s: &Series) -> Vec<Shared> {
         };
         let miss = !st.feasible;
         if miss {
-            match p.trace_miss::<true>(k, vel, a_dem, s_pos, h0, c_r, &lim, st.sin_a) {
+            let at = At {
+                k,
+                vel,
+                s_pos,
+                h0,
+                c_r,
+            };
+            match p.trace_miss::<true>(&at, a_dem, &lim, &st) {
                 Some((m, pk)) => (st, peak) = (m, pk),
                 None => break,
             }
@@ -1197,4 +1428,103 @@ pub(super) fn route_sums(p: &Plant, s: &Series, steps: u64) -> RouteSums {
         out.add(p.route, &s.accessories, k);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::climate::Season;
+    use crate::cycles::Driver;
+    use crate::sim::config::{TerrainKind, TripConfig};
+    use std::path::Path;
+
+    /// Walks the aggressive truck's trip the way a candidate does (with a
+    /// DC load `p_other` besides the drive) and checks every trace miss:
+    /// its step is feasible and a step 1e-9 m/s² faster is not, so the
+    /// search found the largest feasible acceleration; and it agrees with a
+    /// plain bisection of 60 steps to 1e-9 m/s². Returns the misses and
+    /// those where the battery's limit decided.
+    fn check_misses(terrain: TerrainKind, p_other_frac: f64) -> (usize, usize) {
+        let cfg = TripConfig {
+            vehicle: "small_truck".into(),
+            driver: Driver::Aggressive,
+            season: Season::Winter,
+            terrain,
+            ..TripConfig::default()
+        };
+        let t = cfg
+            .resolve(Path::new(env!("CARGO_MANIFEST_DIR")), None)
+            .unwrap();
+        let (v, route, c) = (&*t.vehicle, &*t.route, &t.conditions);
+        let p = Plant::new(v, route, c);
+        let s = Series::new(v, route, c);
+        let p_other = p_other_frac * v.battery.max_discharge_w;
+        let (mut vel, mut s_pos) = (route.target_mps[0], 0.0);
+        let mut h0 = route.profile.elevation_m(0.0);
+        let (mut misses, mut by_battery) = (0, 0);
+        for k in 0..route.steps() {
+            let inp = &s.steps[k];
+            let lim = Limits {
+                p_other,
+                room_v: f64::INFINITY,
+                drag_k: inp.drag_k,
+            };
+            let c_r = s.tire.as_ref().expect("2021 tire series").c_r[k];
+            let drive = |a: f64| p.drive::<false>(k, vel, a, s_pos, h0, c_r, &lim);
+            let a_dem = (inp.target - vel) * p.inv_dt;
+            let mut st = drive(a_dem);
+            if !st.feasible {
+                misses += 1;
+                let first = st;
+                let at = At {
+                    k,
+                    vel,
+                    s_pos,
+                    h0,
+                    c_r,
+                };
+                st = p
+                    .trace_miss::<false>(&at, a_dem, &lim, &first)
+                    .expect("coasting is feasible")
+                    .0;
+                assert!(st.feasible, "step {k}");
+                let up = drive(st.a + 1e-9);
+                assert!(!up.feasible, "step {k}: {} is not the largest", st.a);
+                if up.within_motor {
+                    by_battery += 1;
+                }
+                // Plain bisection between coasting to a stop and the demand.
+                let (mut lo, mut hi) = (-vel / p.dt, a_dem);
+                for _ in 0..60 {
+                    let mid = 0.5 * (lo + hi);
+                    if drive(mid).feasible {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                assert!((st.a - lo).abs() < 1e-9, "step {k}: {} vs {lo}", st.a);
+            }
+            vel = st.v1;
+            s_pos += st.ds;
+            h0 = st.h1;
+        }
+        (misses, by_battery)
+    }
+
+    #[test]
+    fn trace_miss_finds_the_largest_feasible_acceleration() {
+        let (flat, flat_batt) = check_misses(TerrainKind::Flat, 0.0);
+        let (hilly, _) = check_misses(TerrainKind::Hilly, 0.0);
+        // A large DC load besides the drive: the battery's limit decides.
+        let (loaded, loaded_batt) = check_misses(TerrainKind::Hilly, 0.3);
+        assert!(
+            flat > 100 && hilly > 100 && loaded > hilly,
+            "{flat} {hilly} {loaded}"
+        );
+        assert!(
+            flat_batt > 0 && loaded_batt > flat_batt,
+            "{flat_batt} {loaded_batt}"
+        );
+    }
 }
