@@ -263,6 +263,11 @@ pub(super) struct Plant<'a> {
     /// `P_peak/ω` rounds to at least `T_peak` there.
     omega_peak_torque: f64,
     peak_torque_nm: f64,
+    /// Reciprocals of the limits for [`Plant::slack`]: top speed, peak
+    /// torque, peak (shaft) power, the inverter's and the battery's peak DC
+    /// power; and the motor's peak power, W.
+    inv_limits: [f64; 5],
+    peak_power_w: f64,
     /// The motor's loss model, if it has one (else its map).
     loss: Option<LossModel>,
     inv_eta_inverter: f64,
@@ -327,6 +332,14 @@ impl<'a> Plant<'a> {
             // 4 ulps of margin: below it P/ω ≥ T_peak·(1 + 3ε) before rounding.
             omega_peak_torque: (peak_power_w / peak_torque_nm) * (1.0 - 4.0 * f64::EPSILON),
             peak_torque_nm,
+            inv_limits: [
+                1.0 / m.max_speed_radps(),
+                1.0 / peak_torque_nm,
+                1.0 / peak_power_w,
+                1.0 / v.inverter.peak_power_w,
+                1.0 / b.max_discharge_w,
+            ],
+            peak_power_w,
             loss: match m.efficiency_model() {
                 Efficiency::LossModel(l) => Some(*l),
                 Efficiency::Map(_) => None,
@@ -384,6 +397,22 @@ impl<'a> Plant<'a> {
         } else {
             self.v.motor.max_torque_nm(omega)
         }
+    }
+
+    /// Whether a driving step at motor speed `omega`, torque `torque` and
+    /// DC power `p_dc` is within the motor's and inverter's limits.
+    #[inline(always)]
+    fn within_motor(&self, omega: f64, torque: f64, p_dc: f64) -> bool {
+        omega <= self.v.motor.max_speed_radps()
+            && torque <= self.max_torque_nm(omega)
+            && p_dc <= self.v.inverter.peak_power_w
+    }
+
+    /// Whether step `st` is within the motor's and inverter's limits
+    /// (always, where it does not drive).
+    #[inline(always)]
+    fn step_within_motor(&self, st: &DriveStep) -> bool {
+        st.p_wheel <= 0.0 || self.within_motor(st.omega, st.torque, st.p_dc)
     }
 
     /// Drives one step from speed `v0` at position `s0` (elevation `h0`)
@@ -451,7 +480,6 @@ impl<'a> Plant<'a> {
             p_dc: 0.0,
             p_dc_free: 0.0,
             friction_w: 0.0,
-            within_motor: true,
             feasible: true,
         };
         let v = self.v;
@@ -463,11 +491,8 @@ impl<'a> Plant<'a> {
             s.p_el = p_el;
             s.p_dc = p_dc;
             s.p_dc_free = p_dc;
-            s.within_motor = omega <= v.motor.max_speed_radps()
-                && torque <= self.max_torque_nm(omega)
-                && p_dc <= v.inverter.peak_power_w;
-            s.feasible =
-                s.within_motor && (SHARED || p_dc + lim.p_other <= v.battery.max_discharge_w);
+            s.feasible = self.within_motor(omega, torque, p_dc)
+                && (SHARED || p_dc + lim.p_other <= v.battery.max_discharge_w);
         } else if p_wheel < 0.0 {
             // Recuperation first, within the generator's torque limit ...
             let mut torque = (f_sum * self.torque_per_n_generating).max(-self.max_torque_nm(omega));
@@ -547,8 +572,11 @@ impl<'a> Plant<'a> {
 
     /// Relative slack, `(limit − value)/limit`, of a drive step against
     /// limit `bound` (a step that does not drive counts as at zero torque
-    /// and DC power): ≥ 0 where that limit holds. Guides
-    /// [`Plant::limit_search`]; the verdict stays [`DriveStep::feasible`].
+    /// and DC power): ≥ 0 where that limit holds (to rounding; the torque's
+    /// is the smaller of the peak torque's and the peak power's, `T·ω`
+    /// against `P_peak`, so that no division lengthens the search's chain).
+    /// Guides [`Plant::limit_search`]; the verdict stays
+    /// [`DriveStep::feasible`].
     #[inline(always)]
     fn slack(&self, st: &DriveStep, lim: &Limits, bound: Bound) -> f64 {
         let (torque, p_dc) = if st.p_wheel > 0.0 {
@@ -556,23 +584,19 @@ impl<'a> Plant<'a> {
         } else {
             (0.0, 0.0)
         };
+        let [inv_w, inv_t, inv_p, inv_inv, inv_b] = self.inv_limits;
         match bound {
-            Bound::Speed => {
-                let w_max = self.v.motor.max_speed_radps();
-                (w_max - st.omega) / w_max
-            }
+            Bound::Speed => (self.v.motor.max_speed_radps() - st.omega) * inv_w,
             Bound::Torque => {
-                let t_max = self.max_torque_nm(st.omega);
-                (t_max - torque) / t_max
+                if st.omega > self.v.motor.max_speed_radps() {
+                    -torque * inv_t
+                } else {
+                    ((self.peak_torque_nm - torque) * inv_t)
+                        .min((self.peak_power_w - torque * st.omega) * inv_p)
+                }
             }
-            Bound::Inverter => {
-                let p_max = self.v.inverter.peak_power_w;
-                (p_max - p_dc) / p_max
-            }
-            Bound::Battery => {
-                let b_max = self.battery().max_discharge_w;
-                (b_max - (p_dc + lim.p_other)) / b_max
-            }
+            Bound::Inverter => (self.v.inverter.peak_power_w - p_dc) * inv_inv,
+            Bound::Battery => (self.battery().max_discharge_w - (p_dc + lim.p_other)) * inv_b,
         }
     }
 
@@ -597,7 +621,7 @@ impl<'a> Plant<'a> {
     }
 
     /// Trace miss (MODEL.md §1): the largest feasible acceleration between
-    /// coasting (or stopping) and the demand `a_dem`, whose step `first`
+    /// coasting (or stopping) and the demand `a_dem`, whose step (`first`)
     /// was infeasible. `None` when not even coasting to a stop is feasible.
     /// Also returns the largest DC power among the evaluations within the
     /// motor's limits that drive.
@@ -616,14 +640,16 @@ impl<'a> Plant<'a> {
         at: &At,
         a_dem: f64,
         lim: &Limits,
-        first: &DriveStep,
     ) -> Option<(DriveStep, f64)> {
+        // The infeasible step at the demand, again: cheaper here, in the
+        // cold path, than keeping it alive through the hot loop's branch.
+        let first = &self.drive::<SHARED>(at.k, at.vel, a_dem, at.s_pos, at.h0, at.c_r, lim);
         if SHARED {
             return self
                 .limit_search::<true>(at, a_dem, lim, first)
                 .map(|(_, st, peak)| (st, peak));
         }
-        if !first.within_motor {
+        if !self.step_within_motor(first) {
             // (None: not even coasting to a stop within the motor's limits,
             // so not within all limits either.)
             let (a, st, peak) = self.limit_search::<true>(at, a_dem, lim, first)?;
@@ -682,7 +708,9 @@ impl<'a> Plant<'a> {
         let mut peak = f64::NEG_INFINITY;
         let mut eval = |a: f64| {
             let st = self.drive::<SHARED>(k, vel, a, s_pos, h0, c_r, lim);
-            if st.within_motor && st.p_wheel > 0.0 {
+            // (Only the shared pass's peak is used: there `feasible` is
+            // within the motor's limits.)
+            if SHARED && st.feasible && st.p_wheel > 0.0 {
                 peak = peak.max(st.p_dc);
             }
             st
@@ -865,8 +893,6 @@ struct DriveStep {
     /// Regeneration: the DC power before the charge and inverter limits.
     p_dc_free: f64,
     friction_w: f64,
-    /// Within the motor's and inverter's limits (true where it does not drive).
-    within_motor: bool,
     /// Within every limit `drive` tested.
     feasible: bool,
 }
@@ -1109,7 +1135,7 @@ pub(super) fn lane_step<R: Recorder, const SHARED: bool>(
                     h0: lane.h0,
                     c_r,
                 };
-                match p.trace_miss::<false>(&at, a_dem, &lim, &st) {
+                match p.trace_miss::<false>(&at, a_dem, &lim) {
                     Some((m, _)) => st = m,
                     None => {
                         lane.status = TripStatus::BatteryEmpty;
@@ -1300,7 +1326,7 @@ pub(super) fn shared_pass(p: &Plant, s: &Series) -> Vec<Shared> {
                 h0,
                 c_r,
             };
-            match p.trace_miss::<true>(&at, a_dem, &lim, &st) {
+            match p.trace_miss::<true>(&at, a_dem, &lim) {
                 Some((m, pk)) => (st, peak) = (m, pk),
                 None => break,
             }
@@ -1475,7 +1501,6 @@ mod tests {
             let mut st = drive(a_dem);
             if !st.feasible {
                 misses += 1;
-                let first = st;
                 let at = At {
                     k,
                     vel,
@@ -1484,13 +1509,13 @@ mod tests {
                     c_r,
                 };
                 st = p
-                    .trace_miss::<false>(&at, a_dem, &lim, &first)
+                    .trace_miss::<false>(&at, a_dem, &lim)
                     .expect("coasting is feasible")
                     .0;
                 assert!(st.feasible, "step {k}");
                 let up = drive(st.a + 1e-9);
                 assert!(!up.feasible, "step {k}: {} is not the largest", st.a);
-                if up.within_motor {
+                if p.step_within_motor(&up) {
                     by_battery += 1;
                 }
                 // Plain bisection between coasting to a stop and the demand.
