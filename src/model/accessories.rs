@@ -179,6 +179,18 @@ impl Accessories {
         })
     }
 
+    /// The loads as [`LinearLoads`], where they are linear (without the
+    /// cabin model).
+    pub fn linear(&self) -> Option<LinearLoads> {
+        self.cabin.is_none().then_some(LinearLoads {
+            ac_w: self.ac_w,
+            seat_w: self.seat_w,
+            instruments_w: self.instruments_w,
+            lighting_w: self.lighting_w,
+            servo_w: self.servo_w,
+        })
+    }
+
     /// All accessories switched off (type-approval bench conditions).
     pub fn off() -> Self {
         Self {
@@ -225,6 +237,55 @@ impl Accessories {
     }
 }
 
+/// Accessories without the cabin model: every line is its rating times
+/// one of three factors of ambient and daylight ([`LinearLoads::factors`]:
+/// the air-conditioning and seat-heating scalings and the day/night factor
+/// of instruments and lighting), so sums over many steps need only the
+/// factors' sums.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearLoads {
+    ac_w: f64,
+    seat_w: f64,
+    instruments_w: f64,
+    lighting_w: f64,
+    servo_w: f64,
+}
+
+impl LinearLoads {
+    /// The three factors at `ambient_c`, by day or night.
+    #[inline(always)]
+    pub fn factors(ambient_c: f64, daylight: bool) -> [f64; 3] {
+        [
+            ac_scale(ambient_c),
+            seat_scale(ambient_c),
+            if daylight { 0.5 } else { 1.0 },
+        ]
+    }
+
+    /// The total load, W, at factors `f`: [`AccessoryPower::total_w`] of
+    /// [`Accessories::power`] (to rounding).
+    #[inline(always)]
+    pub fn total_w(&self, f: [f64; 3]) -> f64 {
+        self.servo_w
+            + self.ac_w * f[0]
+            + self.seat_w * f[1]
+            + (self.instruments_w + self.lighting_w) * f[2]
+    }
+
+    /// The lines summed over `steps` steps whose factors sum to `sums`.
+    pub fn power_of_sums(&self, sums: [f64; 3], steps: f64) -> AccessoryPower {
+        AccessoryPower {
+            air_conditioning_w: self.ac_w * sums[0],
+            seat_heating_w: self.seat_w * sums[1],
+            instruments_w: self.instruments_w * sums[2],
+            lighting_w: self.lighting_w * sums[2],
+            servo_steering_w: self.servo_w * steps,
+            cabin_heating_w: 0.0,
+            blower_w: 0.0,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -238,6 +299,45 @@ mod tests {
             lighting_kw: 0.3,
             servo_steering_kw: 0.75,
         }
+    }
+
+    #[test]
+    fn linear_loads_match_the_lines() {
+        let acc = Accessories::new(&truck(), None).unwrap();
+        let lin = acc.linear().expect("linear without the cabin model");
+        let mut sums = [0.0; 3];
+        let mut direct = AccessoryPower::default();
+        let mut n = 0.0;
+        for i in 0..=60 {
+            let t = -20.0 + f64::from(i);
+            for day in [false, true] {
+                let f = LinearLoads::factors(t, day);
+                let p = acc.power(t, day);
+                assert_relative_eq!(lin.total_w(f), p.total_w(), max_relative = 1e-15);
+                for (s, f) in sums.iter_mut().zip(f) {
+                    *s += f;
+                }
+                direct += p;
+                n += 1.0;
+            }
+        }
+        let summed = lin.power_of_sums(sums, n);
+        for (a, b) in [
+            (summed.air_conditioning_w, direct.air_conditioning_w),
+            (summed.seat_heating_w, direct.seat_heating_w),
+            (summed.instruments_w, direct.instruments_w),
+            (summed.lighting_w, direct.lighting_w),
+            (summed.servo_steering_w, direct.servo_steering_w),
+            (summed.total_w(), direct.total_w()),
+        ] {
+            assert_relative_eq!(a, b, max_relative = 1e-13);
+        }
+        assert!(direct.seat_heating_w > 0.0 && direct.air_conditioning_w > 0.0);
+        let cabin = cabin(CabinHeater::Ptc);
+        assert!(Accessories::new(&truck(), Some(&cabin))
+            .unwrap()
+            .linear()
+            .is_none());
     }
 
     fn cabin(heater: CabinHeater) -> CabinParams {

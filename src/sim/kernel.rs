@@ -32,7 +32,7 @@
 use super::record::{Recorder, StepRecord};
 use super::summary::TripStatus;
 use super::{Conditions, Heat, Route};
-use crate::model::accessories::{Accessories, AccessoryPower};
+use crate::model::accessories::{Accessories, AccessoryPower, LinearLoads};
 use crate::model::battery::{Battery, VoltageCurve};
 use crate::model::forces::{
     air_density_kgpm3, drag_force_n, grade_force_n, rolling_force_n, DensityNear,
@@ -97,18 +97,8 @@ impl Series {
         let dt = route.dt_s;
         let mut prev = route.target_mps[0];
         let mut full = RouteSums::new(n as u64);
-        let zero = StepIn {
-            amb: 0.0,
-            aux_w: 0.0,
-            target: 0.0,
-            drag_k: 0.0,
-        };
-        let mut steps = vec![zero; n];
         let (mut ambient, mut target_dist) = (0.0, 0.0);
-        let mut sum = AccessoryPower::default();
-        for (((st, &a), &d), &tg) in steps.iter_mut().zip(amb).zip(day).zip(target) {
-            let p = accessories.power(a, d);
-            sum += p;
+        let mut step_in = |a: f64, tg: f64, aux_w: f64| {
             ambient += a;
             target_dist += 0.5 * (prev + tg) * dt;
             prev = tg;
@@ -116,13 +106,42 @@ impl Series {
                 Some(h) => h * air_density_kgpm3(c.base_altitude_m + 0.0, a, true),
                 None => 0.0,
             };
-            *st = StepIn {
+            StepIn {
                 amb: a,
-                aux_w: p.total_w(),
+                aux_w,
                 target: tg,
                 drag_k,
-            };
-        }
+            }
+        };
+        let inputs = amb.iter().zip(day).zip(target);
+        let (steps, sum): (Vec<StepIn>, _) = match accessories.linear() {
+            // Without the cabin model the load is linear in three factors
+            // of ambient and daylight: sum those, not the seven lines.
+            Some(lin) => {
+                let mut sums = [0.0; 3];
+                let steps = inputs
+                    .map(|((&a, &d), &tg)| {
+                        let f = LinearLoads::factors(a, d);
+                        for (s, f) in sums.iter_mut().zip(f) {
+                            *s += f;
+                        }
+                        step_in(a, tg, lin.total_w(f))
+                    })
+                    .collect();
+                (steps, lin.power_of_sums(sums, n as f64))
+            }
+            None => {
+                let mut sum = AccessoryPower::default();
+                let steps = inputs
+                    .map(|((&a, &d), &tg)| {
+                        let p = accessories.power(a, d);
+                        sum += p;
+                        step_in(a, tg, p.total_w())
+                    })
+                    .collect();
+                (steps, sum)
+            }
+        };
         full.aux = sum;
         full.ambient = ambient;
         full.target_dist = target_dist;
