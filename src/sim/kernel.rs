@@ -725,15 +725,20 @@ impl<'a> Plant<'a> {
         let v = self.v;
         let dt = self.dt;
         let mut peak = f64::NEG_INFINITY;
-        let mut eval = |a: f64| {
-            let st = self.drive::<SHARED>(k, vel, a, s_pos, h0, c_r, lim);
-            // (Only the shared pass's peak is used: there `feasible` is
-            // within the motor's limits.)
-            if SHARED && st.feasible && st.p_wheel > 0.0 {
-                peak = peak.max(st.p_dc);
-            }
-            st
-        };
+        // A macro, not a closure: the closure was compiled out of line, and
+        // each evaluation then went through memory (the step is returned by
+        // pointer) on the search's chain.
+        macro_rules! eval {
+            ($a:expr) => {{
+                let st = self.drive::<SHARED>(k, vel, $a, s_pos, h0, c_r, lim);
+                // (Only the shared pass's peak is used: there `feasible`
+                // is within the motor's limits.)
+                if SHARED && st.feasible && st.p_wheel > 0.0 {
+                    peak = peak.max(st.p_dc);
+                }
+                st
+            }};
+        }
         let resist = drag_force_n(
             v.drag_coefficient,
             v.frontal_area_m2,
@@ -743,10 +748,10 @@ impl<'a> Plant<'a> {
         ) + rolling_force_n(c_r, self.m, 1.0);
         let a_zero = -(resist + grade_force_n(self.m, first.sin_a)) / self.m_frot;
         let mut lo = a_zero.max(-vel / dt).min(a_dem);
-        let mut lo_step = eval(lo);
+        let mut lo_step = eval!(lo);
         if !lo_step.feasible {
             lo = -vel / dt;
-            lo_step = eval(lo);
+            lo_step = eval!(lo);
         }
         if !lo_step.feasible {
             // Not even coasting to a stop is possible: the battery cannot
@@ -793,7 +798,7 @@ impl<'a> Plant<'a> {
                     mid
                 }
             };
-            let m = eval(x);
+            let m = eval!(x);
             let mut g = gap(&m, bound);
             let progress = g.abs() <= 0.25 * gb.abs();
             if m.feasible {
