@@ -84,7 +84,7 @@ impl DensityNear {
         let d = (altitude_m - self.h_ref) * self.d_per_m;
         // Written so that NaN takes the library path too.
         if d.abs() > 1.0 / 64.0 || d.is_nan() {
-            return air_density_kgpm3(altitude_m, 15.0, false);
+            return far_density_kgpm3(altitude_m);
         }
         let c = &DENSITY_SERIES;
         let d2 = d * d;
@@ -93,6 +93,16 @@ impl DensityNear {
         let hi = (c[5] + c[6] * d) + (c[7] + c[8] * d) * d2;
         self.rho_ref + self.rho_ref * (d * (lo + hi * d4))
     }
+}
+
+/// [`DensityNear::at`] far from its reference: the library `pow`, out of
+/// line. (Inlined, LLVM treats `pow` as free of side effects and hoisted it
+/// out of its branch in the trace-miss search, computing it on every
+/// search of a flat route, where it is never needed.)
+#[cold]
+#[inline(never)]
+fn far_density_kgpm3(altitude_m: f64) -> f64 {
+    air_density_kgpm3(altitude_m, 15.0, false)
 }
 
 /// Aerodynamic drag, N: `½·c_w·A·ρ·v_air·|v_air|` with the air speed
