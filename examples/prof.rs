@@ -1,7 +1,8 @@
 //! Profiling and result-comparison driver for the step loop.
 //!
 //! - `cargo run --release --example prof [-- N [auto|preheat] [VEHICLE]
-//!   [DRIVER]]`: runs the winter trip (flat; default the passive small car)
+//!   [DRIVER] [flat|hilly]]`: runs the winter trip (default the passive
+//!   small car, flat)
 //!   N times (default 3000) with a fixed heating strategy (preheat) or
 //!   `auto`, and prints the time per trip. Made for
 //!   `perf record -g` and `valgrind --tool=callgrind` (use a small N there).
@@ -45,11 +46,16 @@ fn main() {
         Some("aggressive") => Driver::Aggressive,
         Some(other) => panic!("driver {other:?}: passive, standard or aggressive"),
     };
+    let terrain = match args.get(4).map(String::as_str) {
+        None | Some("flat") => TerrainKind::Flat,
+        Some("hilly") => TerrainKind::Hilly,
+        Some(other) => panic!("terrain {other:?}: flat or hilly"),
+    };
     let c = TripConfig {
         vehicle: vehicle.into(),
         driver,
         season: Season::Winter,
-        terrain: TerrainKind::Flat,
+        terrain,
         heating,
         ..TripConfig::default()
     };

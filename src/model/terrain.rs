@@ -340,7 +340,28 @@ impl ElevationProfile {
     /// (binary search, O(log n)); 0 for flat. Beyond the nominal length the
     /// hilly profile repeats and a user profile follows its [`BeyondEnd`].
     /// Never allocates. A NaN position gives NaN.
+    ///
+    /// The common case, a hilly grid within its first lap, is inlined into
+    /// the caller (the step loop calls this for every drive evaluation on a
+    /// hilly route); the rest is [`ElevationProfile::elevation_any_m`].
+    #[inline(always)]
     pub fn elevation_m(&self, s_m: f64) -> f64 {
+        if let Shape::Grid { h } = &self.shape {
+            let n = h.len() - 1;
+            if (0.0..n as f64).contains(&s_m) {
+                // As below: `x = s_m`, `i ≤ n − 1`.
+                let i = (s_m as usize).min(n - 1);
+                let f = s_m - i as f64;
+                return h[i] + f * (h[i + 1] - h[i]);
+            }
+        }
+        self.elevation_any_m(s_m)
+    }
+
+    /// [`ElevationProfile::elevation_m`] for any profile and position, out
+    /// of line.
+    #[inline(never)]
+    fn elevation_any_m(&self, s_m: f64) -> f64 {
         match &self.shape {
             Shape::Flat => 0.0,
             Shape::Grid { h } => {
