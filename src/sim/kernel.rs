@@ -819,6 +819,7 @@ impl<'a> Plant<'a> {
                     g = gap(&m, bound);
                     g_lo = gap(&lo_step, bound);
                     m_lo = g_lo;
+                    // (So that the next secant runs through `lo` and here.)
                     (xb, gb) = (lo, g_lo);
                 }
                 g_hi = g;
@@ -828,13 +829,11 @@ impl<'a> Plant<'a> {
                 last = -1;
             }
             (xa, ga, xb, gb) = (xb, gb, x, g);
+            // (A bisection always halves the bracket, so `slow` stays ≤ 3.)
             if progress || hi - lo <= 0.5 * w_ref {
                 (slow, w_ref) = (0, hi - lo);
             } else {
                 slow += 1;
-                if slow > 3 {
-                    (slow, w_ref) = (0, hi - lo);
-                }
             }
         }
         Some((lo, lo_step, peak))
@@ -846,10 +845,10 @@ impl<'a> Plant<'a> {
 const TRACE_MISS_WIDTH: f64 = 1.0 / (1u64 << 40) as f64;
 /// ... or when the feasible end's relative slack is below this ...
 const TRACE_MISS_MARGIN: f64 = 1e-12;
-/// ... and aims at this slack, in the middle of that band.
-const TRACE_MISS_TARGET: f64 = 0.5 * TRACE_MISS_MARGIN;
-/// ... and after this many evaluations in any case.
+/// ... or after this many evaluations in any case.
 const TRACE_MISS_MAX_EVALS: usize = 64;
+/// The slack it aims at: the middle of the band below `TRACE_MISS_MARGIN`.
+const TRACE_MISS_TARGET: f64 = 0.5 * TRACE_MISS_MARGIN;
 
 /// Where a drive step starts: step `k`, speed `vel`, position `s_pos`,
 /// elevation `h0`, and `c_r` at the step's tire temperature.
