@@ -593,7 +593,9 @@ impl<'a> Plant<'a> {
     /// limit `bound` (a step that does not drive counts as at zero torque
     /// and DC power): ≥ 0 where that limit holds (to rounding; the torque's
     /// is the smaller of the peak torque's and the peak power's, `T·ω`
-    /// against `P_peak`, so that no division lengthens the search's chain).
+    /// against `P_peak`, so that no division lengthens the search's chain,
+    /// and leaves the top speed to `Speed`). Continuous in the step's
+    /// acceleration, so that the search can interpolate it.
     /// Guides [`Plant::limit_search`]; the verdict stays
     /// [`DriveStep::feasible`].
     #[inline(always)]
@@ -606,14 +608,11 @@ impl<'a> Plant<'a> {
         let [inv_w, inv_t, inv_p, inv_inv, inv_b] = self.inv_limits;
         match bound {
             Bound::Speed => (self.v.motor.max_speed_radps() - st.omega) * inv_w,
-            Bound::Torque => {
-                if st.omega > self.v.motor.max_speed_radps() {
-                    -torque * inv_t
-                } else {
-                    ((self.peak_torque_nm - torque) * inv_t)
-                        .min((self.peak_power_w - torque * st.omega) * inv_p)
-                }
-            }
+            // The envelope continued beyond the top speed (where the
+            // motor's limit drops to zero torque): that is `Speed`'s part,
+            // and a jump here would hide it from `binding`.
+            Bound::Torque => ((self.peak_torque_nm - torque) * inv_t)
+                .min((self.peak_power_w - torque * st.omega) * inv_p),
             Bound::Inverter => (self.v.inverter.peak_power_w - p_dc) * inv_inv,
             Bound::Battery => (self.battery().max_discharge_w - (p_dc + lim.p_other)) * inv_b,
         }
@@ -770,13 +769,20 @@ impl<'a> Plant<'a> {
         // the secant), the gap at `lo` as evaluated.
         let (mut g_lo, mut g_hi) = (g1, g0);
         let (mut xa, mut ga, mut xb, mut gb) = (hi, g0, lo, g1);
-        let mut m_lo = g1;
+        // A step that does not drive is feasible whatever its slack says
+        // (its limits are not tested: above the motor's top speed only
+        // such steps are), so only a driving `lo` can end the search on
+        // its slack.
+        let ends = |st: &DriveStep, g: f64| if st.p_wheel > 0.0 { g } else { f64::INFINITY };
+        let mut m_lo = ends(&lo_step, g1);
         let tol = (hi - lo) * TRACE_MISS_WIDTH;
         // Which end moved last: 1 lo, -1 hi, 0 neither yet.
         let mut last = 0i8;
         // Evaluations without progress (the bracket halving, or the gap
-        // falling to a quarter), and the bracket's width at the last.
+        // falling to a quarter of the smallest so far), the bracket's width
+        // at the last, the smallest gap so far.
         let (mut slow, mut w_ref) = (0u8, hi - lo);
+        let mut g_min = g0.abs().min(g1.abs());
         for _ in 0..TRACE_MISS_MAX_EVALS {
             if hi - lo <= tol || m_lo <= TRACE_MISS_MARGIN - TRACE_MISS_TARGET {
                 break;
@@ -800,12 +806,13 @@ impl<'a> Plant<'a> {
             };
             let m = eval!(x);
             let mut g = gap(&m, bound);
-            let progress = g.abs() <= 0.25 * gb.abs();
+            let progress = g.abs() <= 0.25 * g_min;
+            g_min = g_min.min(g.abs());
             if m.feasible {
                 lo = x;
                 lo_step = m;
                 g_lo = g;
-                m_lo = g;
+                m_lo = ends(&m, g);
                 if last == 1 {
                     g_hi *= 0.5;
                 }
@@ -818,7 +825,8 @@ impl<'a> Plant<'a> {
                     bound = self.binding::<SHARED>(&m, lim);
                     g = gap(&m, bound);
                     g_lo = gap(&lo_step, bound);
-                    m_lo = g_lo;
+                    m_lo = ends(&lo_step, g_lo);
+                    g_min = g.abs().min(g_lo.abs());
                     // (So that the next secant runs through `lo` and here.)
                     (xb, gb) = (lo, g_lo);
                 }
@@ -1484,6 +1492,7 @@ mod tests {
     use super::*;
     use crate::climate::Season;
     use crate::cycles::Driver;
+    use crate::model::vehicle::VehicleSpec;
     use crate::sim::config::{TerrainKind, TripConfig};
     use std::path::Path;
 
@@ -1493,7 +1502,7 @@ mod tests {
     /// search found the largest feasible acceleration; and it agrees with a
     /// plain bisection of 60 steps to 1e-9 m/s². Returns the misses and
     /// those where the battery's limit decided.
-    fn check_misses(terrain: TerrainKind, p_other_frac: f64) -> (usize, usize) {
+    fn check_misses(terrain: TerrainKind, p_other_frac: f64, max_rpm: f64) -> (usize, usize) {
         let cfg = TripConfig {
             vehicle: "small_truck".into(),
             driver: Driver::Aggressive,
@@ -1501,8 +1510,11 @@ mod tests {
             terrain,
             ..TripConfig::default()
         };
+        let mut spec = VehicleSpec::preset("small_truck").unwrap();
+        spec.motor.max_speed_rpm = max_rpm;
+        let vehicle = Arc::new(spec.build(cfg.technology_year, None).unwrap());
         let t = cfg
-            .resolve(Path::new(env!("CARGO_MANIFEST_DIR")), None)
+            .resolve(Path::new(env!("CARGO_MANIFEST_DIR")), Some(vehicle))
             .unwrap();
         let (v, route, c) = (&*t.vehicle, &*t.route, &t.conditions);
         let p = Plant::new(v, route, c);
@@ -1562,10 +1574,18 @@ mod tests {
 
     #[test]
     fn trace_miss_finds_the_largest_feasible_acceleration() {
-        let (flat, flat_batt) = check_misses(TerrainKind::Flat, 0.0);
-        let (hilly, _) = check_misses(TerrainKind::Hilly, 0.0);
+        let (flat, flat_batt) = check_misses(TerrainKind::Flat, 0.0, 9000.0);
+        let (hilly, _) = check_misses(TerrainKind::Hilly, 0.0, 9000.0);
         // A large DC load besides the drive: the battery's limit decides.
-        let (loaded, loaded_batt) = check_misses(TerrainKind::Hilly, 0.3);
+        let (loaded, loaded_batt) = check_misses(TerrainKind::Hilly, 0.3, 9000.0);
+        // A motor whose top speed (6000 rpm, 136 km/h) the 150 km/h
+        // motorway exceeds: above it only coasting is feasible.
+        let (fast, _) = check_misses(TerrainKind::Flat, 0.0, 6000.0);
+        let (fast_hilly, _) = check_misses(TerrainKind::Hilly, 0.0, 6000.0);
+        assert!(
+            fast > flat && fast_hilly > hilly,
+            "{fast} {flat} {fast_hilly} {hilly}"
+        );
         assert!(
             flat > 100 && hilly > 100 && loaded > hilly,
             "{flat} {hilly} {loaded}"
