@@ -18,7 +18,7 @@
 
 use evsweep::climate::Season;
 use evsweep::cycles::Driver;
-use evsweep::sim::config::{TerrainKind, TripConfig};
+use evsweep::sim::config::{ResolvedTrip, TerrainKind, TripConfig};
 use evsweep::sim::record::NoRecord;
 use evsweep::sim::{run_trip, HeatingStrategy, Variant};
 use std::path::Path;
@@ -34,10 +34,10 @@ fn main() {
         return;
     }
     let n: u32 = args.first().and_then(|a| a.parse().ok()).unwrap_or(3000);
-    let heating = if args.get(1).map(String::as_str) == Some("auto") {
-        HeatingStrategy::Auto
-    } else {
-        HeatingStrategy::Preheat
+    let heating = match args.get(1).map(String::as_str) {
+        None | Some("preheat") => HeatingStrategy::Preheat,
+        Some("auto") => HeatingStrategy::Auto,
+        Some(other) => panic!("heating {other:?}: preheat or auto"),
     };
     let vehicle = args.get(2).map_or("small_car", String::as_str);
     let driver = match args.get(3).map(String::as_str) {
@@ -51,6 +51,23 @@ fn main() {
         Some("hilly") => TerrainKind::Hilly,
         Some(other) => panic!("terrain {other:?}: flat or hilly"),
     };
+    let t = winter_trip(vehicle, driver, terrain, heating);
+    let mut e = 0.0;
+    let t0 = std::time::Instant::now();
+    for _ in 0..n {
+        e += run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord).battery_energy_kwh;
+    }
+    println!("{e} {:?}/trip", t0.elapsed() / n.max(1));
+}
+
+/// The winter trip of `vehicle` with `driver` on `terrain` (the
+/// benchmarks' trips on flat roads).
+fn winter_trip(
+    vehicle: &str,
+    driver: Driver,
+    terrain: TerrainKind,
+    heating: HeatingStrategy,
+) -> ResolvedTrip {
     let c = TripConfig {
         vehicle: vehicle.into(),
         driver,
@@ -59,13 +76,7 @@ fn main() {
         heating,
         ..TripConfig::default()
     };
-    let t = c.resolve(Path::new("."), None).expect("prof trip resolves");
-    let mut e = 0.0;
-    let t0 = std::time::Instant::now();
-    for _ in 0..n {
-        e += run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord).battery_energy_kwh;
-    }
-    println!("{e} {:?}/trip", t0.elapsed() / n.max(1));
+    c.resolve(Path::new("."), None).expect("prof trip resolves")
 }
 
 fn compare() {
@@ -124,15 +135,7 @@ fn time(reps: usize) {
                 .into_iter()
                 .enumerate()
             {
-                let c = TripConfig {
-                    vehicle: vehicle.into(),
-                    driver,
-                    season: Season::Winter,
-                    terrain: TerrainKind::Flat,
-                    heating,
-                    ..TripConfig::default()
-                };
-                let t = c.resolve(Path::new("."), None).expect("trip resolves");
+                let t = winter_trip(vehicle, driver, TerrainKind::Flat, heating);
                 let mut times: Vec<f64> = (0..reps)
                     .map(|_| {
                         let t0 = std::time::Instant::now();
