@@ -206,10 +206,10 @@ impl Accessories {
     /// Accessory loads at ambient temperature `ambient_c`, by day or night.
     #[inline]
     pub fn power(&self, ambient_c: f64, daylight: bool) -> AccessoryPower {
-        let day_night = if daylight { 0.5 } else { 1.0 };
+        let [ac, seat, day_night] = LinearLoads::factors(ambient_c, daylight);
         let mut out = AccessoryPower {
-            air_conditioning_w: self.ac_w * ac_scale(ambient_c),
-            seat_heating_w: self.seat_w * seat_scale(ambient_c),
+            air_conditioning_w: self.ac_w * ac,
+            seat_heating_w: self.seat_w * seat,
             instruments_w: self.instruments_w * day_night,
             lighting_w: self.lighting_w * day_night,
             servo_steering_w: self.servo_w,

@@ -347,12 +347,8 @@ impl ElevationProfile {
     #[inline(always)]
     pub fn elevation_m(&self, s_m: f64) -> f64 {
         if let Shape::Grid { h } = &self.shape {
-            let n = h.len() - 1;
-            if (0.0..n as f64).contains(&s_m) {
-                // As below: `x = s_m`, `i ≤ n − 1`.
-                let i = (s_m as usize).min(n - 1);
-                let f = s_m - i as f64;
-                return h[i] + f * (h[i + 1] - h[i]);
+            if (0.0..(h.len() - 1) as f64).contains(&s_m) {
+                return grid_at(h, s_m);
             }
         }
         self.elevation_any_m(s_m)
@@ -364,22 +360,9 @@ impl ElevationProfile {
     fn elevation_any_m(&self, s_m: f64) -> f64 {
         match &self.shape {
             Shape::Flat => 0.0,
-            Shape::Grid { h } => {
-                let n = h.len() - 1;
-                let len = n as f64;
-                // Within the first lap `rem_euclid` is the identity (and a
-                // library `fmod` call): skip it there.
-                let x = if (0.0..len).contains(&s_m) {
-                    s_m
-                } else {
-                    s_m.rem_euclid(len)
-                };
-                // `rem_euclid` can round up to exactly `n` for tiny negative
-                // inputs; clamping keeps `i + 1 <= n` in bounds.
-                let i = (x as usize).min(n - 1);
-                let f = x - i as f64;
-                h[i] + f * (h[i + 1] - h[i])
-            }
+            // Beyond the first lap (within it `elevation_m` answered):
+            // `rem_euclid` is a library `fmod` call.
+            Shape::Grid { h } => grid_at(h, s_m.rem_euclid((h.len() - 1) as f64)),
             Shape::Points { s, h, beyond } => {
                 let last = s.len() - 1;
                 let len = s[last];
@@ -542,6 +525,16 @@ fn neumaier_sum(values: impl Iterator<Item = f64>) -> f64 {
         sum = t;
     }
     sum + comp
+}
+
+/// Linear interpolation in grid `h` (1 m cells) at `x` in `[0, h.len() − 1]`.
+#[inline(always)]
+fn grid_at(h: &[f64], x: f64) -> f64 {
+    // `rem_euclid` can round up to exactly `n` for tiny negative inputs;
+    // clamping keeps `i + 1 <= n` in bounds.
+    let i = (x as usize).min(h.len() - 2);
+    let f = x - i as f64;
+    h[i] + f * (h[i + 1] - h[i])
 }
 
 #[cfg(test)]
