@@ -226,8 +226,12 @@ proptest! {
         prop_assert!(e1 >= e0);
     }
 
+    // With the presets' base efficiency of 0.58 the loss model has
+    // non-negative coefficients only for a maximum efficiency of
+    // 0.8069 … 0.9596 (`LossModel::fit`: 0.03025·L* <= L_b <= 0.172·L*), so
+    // both ends of the pair stay inside 0.88 … 0.955.
     #[test]
-    fn lower_motor_efficiency_never_less_energy(truck: bool, d in 0u8..2, s in 0u8..3, hilly: bool, eta in 0.90f64..0.96, de in 0.002f64..0.02) {
+    fn lower_motor_efficiency_never_less_energy(truck: bool, d in 0u8..2, s in 0u8..3, hilly: bool, eta in 0.90f64..0.955, de in 0.002f64..0.02) {
         let c = base_trip(truck, d, s, hilly);
         let (e0, m0) = energy_with(|t| set(t, "motor", "max_efficiency", eta), &c);
         let (e1, m1) = energy_with(|t| set(t, "motor", "max_efficiency", eta - de), &c);
