@@ -10,10 +10,10 @@ use divan::counter::{BytesCount, ItemsCount};
 use divan::Bencher;
 use evsweep::climate::Season;
 use evsweep::cycles::Driver;
-use evsweep::output::{encode_partitioned_timeseries, AxisColumns, Compression};
+use evsweep::output::{encode_partitioned_timeseries, AxisColumns, Compression, StepColumns};
 use evsweep::run::{run, RunOptions};
 use evsweep::sim::config::{ResolvedTrip, TerrainKind, TripConfig};
-use evsweep::sim::record::{NoRecord, StepRecord};
+use evsweep::sim::record::NoRecord;
 use evsweep::sim::{run_trip, Heat, HeatingStrategy, Stepper};
 use evsweep::sweep::{load_spec, CellId, ParamValue, Plan, Resolver};
 use std::path::Path;
@@ -144,12 +144,12 @@ fn timeseries_sweep(bencher: Bencher) {
 /// Counters: rows and bytes of Parquet produced.
 #[divan::bench(sample_count = 10, sample_size = 1)]
 fn timeseries_encode(bencher: Bencher) {
-    let mut cells: Vec<(CellId, Vec<ParamValue>, Vec<StepRecord>)> = Vec::new();
+    let mut cells: Vec<(CellId, Vec<ParamValue>, StepColumns)> = Vec::new();
     for (i, truck) in [false, true].into_iter().enumerate() {
         for (j, driver) in DRIVERS.into_iter().enumerate() {
             for heating in [HeatingStrategy::Preheat, HeatingStrategy::EnRoute] {
                 let t = trip(vehicle(truck), driver, heating);
-                let mut rec = Vec::new();
+                let mut rec = StepColumns::default();
                 run_trip(&t.vehicle, &t.route, &t.conditions, &mut rec);
                 for payload in 0..3 {
                     let id = CellId((i * 100 + j * 10 + payload) as u64 + cells.len() as u64);
@@ -172,9 +172,9 @@ fn timeseries_encode(bencher: Bencher) {
         ],
         vec![0],
     );
-    let view: Vec<(CellId, &[ParamValue], &[StepRecord])> = cells
+    let view: Vec<(CellId, &[ParamValue], &StepColumns)> = cells
         .iter()
-        .map(|(id, a, r)| (*id, a.as_slice(), r.as_slice()))
+        .map(|(id, a, r)| (*id, a.as_slice(), r))
         .collect();
     let encode = || {
         encode_partitioned_timeseries(&axes, &view, None, "part.parquet", Compression::Zstd)

@@ -479,3 +479,97 @@ fn expand_shows_the_grid_without_running() {
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("3,240") || text.contains("3240"), "{text}");
 }
+
+#[test]
+fn sweep_time_series_are_the_trips_records() {
+    // Three trips of different lengths (aggressive 6286 s, passive 7080 s,
+    // standard 5400 s), one cell per chunk on one thread: record buffers are
+    // reused from cell to cell, a longer trip's for a shorter one.
+    use evsweep::output::STEP_COLUMNS;
+    use evsweep::run::{run, RunOptions};
+    use evsweep::sim::record::StepRecord;
+    use evsweep::sim::run_trip;
+    use evsweep::sweep::{load_spec, Resolver};
+    let dir = tempfile::tempdir().unwrap();
+    let text = r#"
+name = "ts-records"
+[base]
+vehicle = "small_truck"
+season = "winter"
+terrain = "hilly"
+heating = "auto"
+[axes]
+driver = ["aggressive", "passive", "standard"]
+[output]
+timeseries = true
+"#;
+    let plan = load_spec(text, "ts-records.toml", &root(), 1_000).unwrap();
+    let opts = RunOptions {
+        out: dir.path().to_path_buf(),
+        threads: Some(1),
+        shard: (0, 1),
+        resume: false,
+        force: true,
+        chunk_cells: Some(1),
+    };
+    let report = run(&plan, &opts, &|_| {}).unwrap();
+    assert_eq!(report.failed, 0);
+    let batches = read_table(&dir.path().join("ts-records"), "timeseries").unwrap();
+    let resolver = Resolver::new(&plan);
+    let mut rows = 0;
+    for i in 0..plan.grid.len() {
+        let cell = plan.grid.cell(i);
+        let trip = resolver.resolve(&cell).unwrap();
+        let mut records: Vec<StepRecord> = Vec::new();
+        run_trip(&trip.vehicle, &trip.route, &trip.conditions, &mut records);
+        // This cell's rows, in step order.
+        let id = cell.id.to_string();
+        let mut got: Vec<(u32, f64, Vec<f32>)> = Vec::new();
+        for b in &batches {
+            let ids = b.column(b.schema().index_of("cell_id").unwrap());
+            let step = b
+                .column(b.schema().index_of("step").unwrap())
+                .as_primitive::<arrow_array::types::UInt32Type>();
+            let time = b
+                .column(b.schema().index_of("time_s").unwrap())
+                .as_primitive::<arrow_array::types::Float64Type>();
+            let cols: Vec<_> = STEP_COLUMNS
+                .iter()
+                .map(|n| {
+                    b.column(b.schema().index_of(n).unwrap())
+                        .as_primitive::<arrow_array::types::Float32Type>()
+                })
+                .collect();
+            for r in 0..b.num_rows() {
+                if cell_text(ids.as_ref(), r) == id {
+                    let v = cols.iter().map(|c| c.value(r)).collect();
+                    got.push((step.value(r), time.value(r), v));
+                }
+            }
+        }
+        assert_eq!(got.len(), records.len(), "cell {i}");
+        for (k, ((step, time, v), rec)) in got.iter().zip(&records).enumerate() {
+            assert_eq!((*step as usize, *time), (k, rec.time_s), "cell {i}");
+            let want = [
+                ("speed_kmh", rec.speed_mps * 3.6),
+                ("target_speed_kmh", rec.target_speed_mps * 3.6),
+                ("accel_mps2", rec.accel_mps2),
+                ("elevation_m", rec.elevation_m),
+                ("tire_c", rec.tire_c),
+                ("f_air_n", rec.f_air_n),
+                ("motor_torque_nm", rec.motor_torque_nm),
+                ("battery_kw", rec.battery_w * 1e-3),
+                ("heater_kw", rec.heater_w * 1e-3),
+                ("soc", rec.soc),
+                ("brake_friction_kw", rec.brake_friction_w * 1e-3),
+            ];
+            for (name, x) in want {
+                let c = STEP_COLUMNS.iter().position(|n| *n == name).unwrap();
+                assert_eq!(v[c], x as f32, "cell {i} step {k} {name}");
+            }
+        }
+        rows += got.len();
+    }
+    assert_eq!(rows as u64, report.timeseries_rows);
+    assert_eq!(rows, 6286 + 7080 + 5400);
+}

@@ -7,6 +7,7 @@ use crate::model::terrain::BeyondEnd;
 use crate::model::tire::Surface;
 use crate::output::{
     timeseries_batch, write_parquet_atomic, writer_properties, AxisColumns, Compression,
+    StepColumns,
 };
 use crate::sim::config::{ConditionsPreset, TerrainKind, TripConfig};
 use crate::sim::record::StepRecord;
@@ -291,8 +292,8 @@ fn write_timeseries(
             )];
             let id = cell_id(0, &params);
             let axes = AxisColumns::new(Vec::new(), Vec::new());
-            let batch =
-                timeseries_batch(&axes, &[(id, &[], records)], None).map_err(CliError::runtime)?;
+            let batch = timeseries_batch(&axes, &[(id, &[], &StepColumns::from(records))], None)
+                .map_err(CliError::runtime)?;
             let dir = match path.parent() {
                 Some(d) if !d.as_os_str().is_empty() => d,
                 _ => Path::new("."),

@@ -124,6 +124,130 @@ step_fields! {
     brake_friction_kw = |r| r.brake_friction_w * KW_PER_W,
 }
 
+/// One trip's time series as the executor records it: `time_s` and the
+/// [`STEP_COLUMNS`], already narrowed to `f32` in output units, one
+/// contiguous column each. Recording converts each step once and stores it
+/// where the batch will read it, so building a batch copies whole columns
+/// instead of transposing records, and a step takes 112 bytes instead of a
+/// [`StepRecord`]'s 216.
+#[derive(Debug, Clone, Default)]
+pub struct StepColumns {
+    time_s: Vec<f64>,
+    /// `N_STEP` columns of `cap` slots each; the first `time_s.len()` of
+    /// every column are recorded.
+    values: Vec<f32>,
+    cap: usize,
+}
+
+impl StepColumns {
+    /// Empty, with room for `steps` steps.
+    pub fn with_capacity(steps: usize) -> Self {
+        let mut c = Self::default();
+        c.reserve(steps);
+        c
+    }
+
+    /// Steps recorded.
+    pub fn len(&self) -> usize {
+        self.time_s.len()
+    }
+
+    /// No steps recorded.
+    pub fn is_empty(&self) -> bool {
+        self.time_s.is_empty()
+    }
+
+    /// Steps there is room for without growing.
+    pub fn capacity(&self) -> usize {
+        self.cap
+    }
+
+    /// Forgets the steps and keeps the memory, with room for `steps`.
+    pub fn clear_for(&mut self, steps: usize) {
+        self.time_s.clear();
+        self.reserve(steps);
+    }
+
+    /// Makes room for `steps` steps in all (not additional ones).
+    pub fn reserve(&mut self, steps: usize) {
+        if steps > self.cap {
+            self.grow_to(steps);
+        }
+    }
+
+    /// Room for `cap` steps per column (`cap > self.cap`); recorded values move.
+    #[cold]
+    fn grow_to(&mut self, cap: usize) {
+        let n = self.len();
+        let mut values = vec![0.0_f32; N_STEP * cap];
+        if n > 0 {
+            for (new, old) in values
+                .chunks_exact_mut(cap)
+                .zip(self.values.chunks_exact(self.cap))
+            {
+                new[..n].copy_from_slice(&old[..n]);
+            }
+        }
+        self.values = values;
+        self.cap = cap;
+        self.time_s.reserve_exact(cap - n);
+    }
+
+    /// End-of-step times, s.
+    pub fn time_s(&self) -> &[f64] {
+        &self.time_s
+    }
+
+    /// Column `c` of [`STEP_COLUMNS`] (panics if `c >= STEP_COLUMNS.len()`).
+    pub fn column(&self, c: usize) -> &[f32] {
+        &self.values[c * self.cap..c * self.cap + self.len()]
+    }
+
+    /// The column named `name` in [`STEP_COLUMNS`].
+    pub fn column_by_name(&self, name: &str) -> Option<&[f32]> {
+        STEP_COLUMNS
+            .iter()
+            .position(|c| *c == name)
+            .map(|c| self.column(c))
+    }
+}
+
+impl crate::sim::record::Recorder for StepColumns {
+    const ACTIVE: bool = true;
+    // Inlined into the step loop, the record is never built in memory: each
+    // value goes from its register to its column.
+    #[inline(always)]
+    fn record(&mut self, r: &StepRecord) {
+        let k = self.len();
+        if k == self.cap {
+            self.grow_to((2 * k).max(1024));
+        }
+        self.time_s.push(r.time_s);
+        let cap = self.cap;
+        for (col, v) in self.values.chunks_exact_mut(cap).zip(step_values(r)) {
+            col[k] = v;
+        }
+    }
+}
+
+/// Equal when the recorded steps are (whatever room either has left).
+impl PartialEq for StepColumns {
+    fn eq(&self, other: &Self) -> bool {
+        self.time_s == other.time_s && (0..N_STEP).all(|c| self.column(c) == other.column(c))
+    }
+}
+
+impl From<&[StepRecord]> for StepColumns {
+    fn from(records: &[StepRecord]) -> Self {
+        use crate::sim::record::Recorder;
+        let mut c = Self::with_capacity(records.len());
+        for r in records {
+            c.record(r);
+        }
+        c
+    }
+}
+
 /// The stored (non-partition) axis fields.
 fn axis_fields(axes: &AxisColumns, kinds: &[ColumnKind]) -> Vec<Field> {
     axes.stored()
@@ -247,15 +371,17 @@ fn check_every(every_s: Option<f64>) -> Result<()> {
     }
 }
 
-/// Kept step indices of one trip.
-fn kept(
-    records: &[StepRecord],
-    every_s: Option<f64>,
-) -> impl Iterator<Item = (usize, &StepRecord)> {
-    records
-        .iter()
-        .enumerate()
-        .filter(move |(_, r)| every_s.is_none_or(|e| keep_step(r.time_s, e)))
+/// Indices of the steps of one trip kept at `every_s` (`None`: all).
+fn kept(steps: &StepColumns, every_s: Option<f64>) -> Option<Vec<usize>> {
+    every_s.map(|e| {
+        steps
+            .time_s()
+            .iter()
+            .enumerate()
+            .filter(|(_, &t)| keep_step(t, e))
+            .map(|(k, _)| k)
+            .collect()
+    })
 }
 
 /// The time series of `cells` (see [`timeseries_schema`]), one row per cell
@@ -264,7 +390,7 @@ fn kept(
 /// Column kinds are `axes.kinds` or inferred from these cells.
 pub fn timeseries_batch(
     axes: &AxisColumns,
-    cells: &[(CellId, &[ParamValue], &[StepRecord])],
+    cells: &[(CellId, &[ParamValue], &StepColumns)],
     every_s: Option<f64>,
 ) -> Result<RecordBatch> {
     let kinds = axes.kinds_for(cells.iter().map(|c| c.1))?;
@@ -274,15 +400,17 @@ pub fn timeseries_batch(
 pub(crate) fn timeseries_batch_with(
     axes: &AxisColumns,
     kinds: &[ColumnKind],
-    cells: &[(CellId, &[ParamValue], &[StepRecord])],
+    cells: &[(CellId, &[ParamValue], &StepColumns)],
     every_s: Option<f64>,
 ) -> Result<RecordBatch> {
     check_every(every_s)?;
-    // Kept rows per cell, counted first so every column is allocated once.
-    let counts: Vec<usize> = match every_s {
-        None => cells.iter().map(|c| c.2.len()).collect(),
-        Some(_) => cells.iter().map(|c| kept(c.2, every_s).count()).collect(),
-    };
+    // Kept steps per cell, found first so every column is allocated once.
+    let kept: Vec<Option<Vec<usize>>> = cells.iter().map(|c| kept(c.2, every_s)).collect();
+    let counts: Vec<usize> = cells
+        .iter()
+        .zip(&kept)
+        .map(|(c, k)| k.as_ref().map_or(c.2.len(), Vec::len))
+        .collect();
     let rows: usize = counts.iter().sum();
 
     let mut ids: HashMap<CellId, i32> = HashMap::with_capacity(cells.len());
@@ -296,17 +424,10 @@ pub(crate) fn timeseries_batch_with(
     let mut step: Vec<u32> = Vec::with_capacity(rows);
     let mut time: Vec<f64> = Vec::with_capacity(rows);
     let mut values: Vec<Vec<f32>> = (0..N_STEP).map(|_| Vec::with_capacity(rows)).collect();
-    // Rows go through a small block (in L1) into the columns, one column at
-    // a time: cheaper than pushing every value into its column as it comes.
-    let mut block: Vec<[f32; N_STEP]> = Vec::with_capacity(BLOCK_ROWS);
-    let flush = |block: &mut Vec<[f32; N_STEP]>, values: &mut [Vec<f32>]| {
-        for (c, col) in values.iter_mut().enumerate() {
-            col.extend(block.iter().map(|v| v[c]));
-        }
-        block.clear();
-    };
 
-    for (ci, ((id, params, records), &count)) in cells.iter().zip(&counts).enumerate() {
+    for (ci, (((id, params, steps), &count), kept)) in
+        cells.iter().zip(&counts).zip(&kept).enumerate()
+    {
         check_width(ci, axes.names.len(), params.len())?;
         let key = match ids.get(id) {
             Some(&k) => k,
@@ -324,23 +445,31 @@ pub(crate) fn timeseries_batch_with(
         for (b, &i) in axis_builders.iter_mut().zip(&stored) {
             b.push_n(&params[i], count, &axes.names[i], ci)?;
         }
-        if records.len() > u32::MAX as usize + 1 {
+        if steps.len() > u32::MAX as usize + 1 {
             return Err(OutputError::Overflow {
                 what: "steps of one trip",
-                value: records.len() as u64,
+                value: steps.len() as u64,
             });
         }
-        for (k, r) in kept(records, every_s) {
-            // k ≤ u32::MAX, checked above.
-            step.push(k as u32);
-            time.push(r.time_s);
-            block.push(step_values(r));
-            if block.len() == BLOCK_ROWS {
-                flush(&mut block, &mut values);
+        // Step indices fit in u32, checked above.
+        match kept {
+            None => {
+                step.extend(0..steps.len() as u32);
+                time.extend_from_slice(steps.time_s());
+                for (c, col) in values.iter_mut().enumerate() {
+                    col.extend_from_slice(steps.column(c));
+                }
+            }
+            Some(ks) => {
+                step.extend(ks.iter().map(|&k| k as u32));
+                time.extend(ks.iter().map(|&k| steps.time_s()[k]));
+                for (c, col) in values.iter_mut().enumerate() {
+                    let src = steps.column(c);
+                    col.extend(ks.iter().map(|&k| src[k]));
+                }
             }
         }
     }
-    flush(&mut block, &mut values);
 
     let mut cols: Vec<ArrayRef> = Vec::with_capacity(N_STEP + stored.len() + 3);
     let dict = StringArray::from_iter_values(id_values);
@@ -360,9 +489,6 @@ pub(crate) fn timeseries_batch_with(
     );
     Ok(RecordBatch::try_new(timeseries_schema(axes, kinds), cols)?)
 }
-
-/// Rows per block of [`timeseries_batch_with`]'s transposition.
-const BLOCK_ROWS: usize = 128;
 
 /// The design matrix: `cell_id` Utf8, `cell_index` UInt64, then one column
 /// per resolved parameter by its dotted path (`vehicle.battery.capacity_kwh`),
@@ -446,6 +572,54 @@ pub(crate) mod tests {
         assert_eq!(at("speed_kmh"), 36.0);
         assert_eq!(at("wheel_power_kw"), 1.5);
         assert_eq!(at("soc"), 0.5);
+    }
+
+    #[test]
+    fn step_columns_hold_what_step_values_give() {
+        use crate::sim::record::Recorder;
+        let recs: Vec<StepRecord> = (0..2500)
+            .map(|k| StepRecord {
+                time_s: k as f64 + 1.0,
+                speed_mps: k as f64 * 0.01,
+                battery_w: -(k as f64) * 3.0,
+                soc: 1.0 - k as f64 * 1e-5,
+                brake_friction_w: k as f64,
+                ..Default::default()
+            })
+            .collect();
+        // From empty: grows to 1024, 2048, 4096 slots and keeps what it had.
+        let mut c = StepColumns::default();
+        for r in &recs {
+            c.record(r);
+        }
+        assert_eq!((c.len(), c.capacity()), (2500, 4096));
+        let times: Vec<f64> = recs.iter().map(|r| r.time_s).collect();
+        assert_eq!(c.time_s(), times.as_slice());
+        for (k, r) in recs.iter().enumerate() {
+            let v = step_values(r);
+            for (col, want) in v.iter().enumerate() {
+                assert_eq!(c.column(col)[k], *want, "step {k} column {col}");
+            }
+        }
+        assert_eq!(
+            c.column_by_name("battery_kw").unwrap()[2],
+            (-6.0 * KW_PER_W) as f32
+        );
+        assert!(c.column_by_name("nope").is_none());
+        let exact = StepColumns::from(&recs[..]);
+        assert_eq!(exact.capacity(), 2500);
+        assert_eq!(c, exact);
+        assert_ne!(c, StepColumns::from(&recs[..2499]));
+        // Cleared, it keeps its room, and grows only when asked for more.
+        c.clear_for(100);
+        assert!(c.is_empty());
+        assert_eq!(c.capacity(), 4096);
+        c.clear_for(5000);
+        assert_eq!(c.capacity(), 5000);
+        for r in &recs[..3] {
+            c.record(r);
+        }
+        assert_eq!(c, StepColumns::from(&recs[..3]));
     }
 
     #[test]

@@ -37,7 +37,7 @@ mod tests;
 
 pub use batch::{
     cells_batch, cells_batch_with_kinds, summary_batch, summary_schema, timeseries_batch,
-    timeseries_schema, SummaryRow, STEP_COLUMNS, SUMMARY_COLUMNS,
+    timeseries_schema, StepColumns, SummaryRow, STEP_COLUMNS, SUMMARY_COLUMNS,
 };
 pub use columns::{infer_kinds, AxisColumns, ColumnKind};
 pub use manifest::{

@@ -262,9 +262,10 @@ fn timeseries_decimation_keeps_exact_steps() {
         vec![s("truck"), ParamValue::Int(2)],
     );
     let (r1, r2) = (steps(1000, 10.0), steps(255, 20.0));
+    let (r1, r2) = (StepColumns::from(&r1[..]), StepColumns::from(&r2[..]));
     let cells = [
-        (CellId(10), p1.as_slice(), r1.as_slice()),
-        (CellId(11), p2.as_slice(), r2.as_slice()),
+        (CellId(10), p1.as_slice(), &r1),
+        (CellId(11), p2.as_slice(), &r2),
     ];
 
     let full = timeseries_batch(&axes, &cells, None).unwrap();
@@ -349,6 +350,7 @@ fn timeseries_decimation_keeps_exact_steps() {
 #[test]
 fn partitioned_write_creates_expected_directories() {
     let (_, rec) = trip();
+    let cols = StepColumns::from(&rec[..]);
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path();
     let axes = AxisColumns::new(names(&["vehicle", "season", "driver"]), vec![0, 1]);
@@ -368,10 +370,10 @@ fn partitioned_write_creates_expected_directories() {
         ]
     })
     .collect();
-    let cells: Vec<(CellId, &[ParamValue], &[StepRecord])> = params
+    let cells: Vec<(CellId, &[ParamValue], &StepColumns)> = params
         .iter()
         .enumerate()
-        .map(|(i, p)| (CellId(i as u64), p.as_slice(), rec.as_slice()))
+        .map(|(i, p)| (CellId(i as u64), p.as_slice(), &cols))
         .collect();
     let name = part_file_name(2, 3, 17);
     assert_eq!(name, "part-2of3-000017.parquet");
@@ -688,10 +690,11 @@ fn bench_timeseries() {
             ]
         })
         .collect();
-    let records: Vec<Vec<StepRecord>> = (0..n_cells)
+    let records: Vec<StepColumns> = (0..n_cells)
         .map(|i| {
             let f = 1.0 + 1e-3 * i as f64;
-            rec.iter()
+            let scaled: Vec<StepRecord> = rec
+                .iter()
                 .map(|r| StepRecord {
                     speed_mps: r.speed_mps * f,
                     target_speed_mps: r.target_speed_mps * f,
@@ -711,14 +714,15 @@ fn bench_timeseries() {
                     soc: r.soc / f,
                     ..*r
                 })
-                .collect()
+                .collect();
+            StepColumns::from(&scaled[..])
         })
         .collect();
-    let cells: Vec<(CellId, &[ParamValue], &[StepRecord])> = params
+    let cells: Vec<(CellId, &[ParamValue], &StepColumns)> = params
         .iter()
         .zip(&records)
         .enumerate()
-        .map(|(i, (p, r))| (CellId(i as u64 * 7919), p.as_slice(), r.as_slice()))
+        .map(|(i, (p, r))| (CellId(i as u64 * 7919), p.as_slice(), r))
         .collect();
     let rows = cells.len() * rec.len();
     let dir = tempfile::tempdir().unwrap();

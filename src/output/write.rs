@@ -1,12 +1,12 @@
 //! File IO: atomic Parquet files, Hive-partitioned tables, cleanup after a
 //! crash, and reading a table back.
 
+use super::batch::StepColumns;
 use super::batch::{summary_batch_with, timeseries_batch_with, SummaryRow};
 use super::columns::AxisColumns;
 use super::partition::{decode_partition_value, divide_by_partition, partition_path};
 use super::props::{summary_writer_properties, writer_properties_for, Compression};
 use super::{io_err, OutputError, Result};
-use crate::sim::record::StepRecord;
 use crate::sweep::cell::{CellId, ParamValue};
 use arrow_array::{ArrayRef, RecordBatch, StringArray};
 use arrow_schema::{DataType, Field, Schema};
@@ -232,7 +232,7 @@ pub fn write_partitioned_summary(
 /// (no IO): the CPU part of [`write_partitioned_timeseries`], for worker threads.
 pub fn encode_partitioned_timeseries(
     axes: &AxisColumns,
-    cells: &[(CellId, &[ParamValue], &[StepRecord])],
+    cells: &[(CellId, &[ParamValue], &StepColumns)],
     every_s: Option<f64>,
     file_name: &str,
     c: Compression,
@@ -241,7 +241,7 @@ pub fn encode_partitioned_timeseries(
     let keys = partition_keys(axes, cells.iter().map(|c| c.1))?;
     let mut files = Vec::new();
     for (values, idx) in divide_by_partition(&keys) {
-        let part: Vec<(CellId, &[ParamValue], &[StepRecord])> =
+        let part: Vec<(CellId, &[ParamValue], &StepColumns)> =
             idx.iter().map(|&i| cells[i]).collect();
         let batch = timeseries_batch_with(axes, &kinds, &part, every_s)?;
         if batch.num_rows() == 0 {
@@ -261,7 +261,7 @@ pub fn encode_partitioned_timeseries(
 pub fn write_partitioned_timeseries(
     root: &Path,
     axes: &AxisColumns,
-    cells: &[(CellId, &[ParamValue], &[StepRecord])],
+    cells: &[(CellId, &[ParamValue], &StepColumns)],
     every_s: Option<f64>,
     file_name: &str,
     c: Compression,

@@ -13,10 +13,10 @@
 //! its files under the same names.
 
 use crate::output::{
-    self, ColumnKind, EncodedFile, Manifest, OutputError, ShardState, ShardStatus, SummaryRow,
-    Timings,
+    self, ColumnKind, EncodedFile, Manifest, OutputError, ShardState, ShardStatus, StepColumns,
+    SummaryRow, Timings,
 };
-use crate::sim::record::{NoRecord, StepRecord};
+use crate::sim::record::NoRecord;
 use crate::sim::run_trip;
 use crate::sim::summary::TripSummary;
 use crate::sweep::{Cell, CellId, ParamValue, Plan, Resolver, TimeseriesMode};
@@ -278,12 +278,12 @@ fn design_columns(plan: &Plan, axis_kinds: &[ColumnKind]) -> (Vec<Arc<str>>, Vec
 }
 
 /// Step-record buffers recycled between chunks (time series only). A
-/// cell's records are about 1.3 MB for a 100-minute trip; fresh memory for
+/// cell's records are about 0.7 MB for a 100-minute trip; fresh memory for
 /// every chunk costs a page fault per 4 kB, about a third of a time-series
 /// run. It keeps at most as many buffers as the run has in flight at its
 /// peak, so it adds no memory beyond that peak.
 struct RecordPool {
-    buffers: Mutex<Vec<Vec<StepRecord>>>,
+    buffers: Mutex<Vec<StepColumns>>,
     cap: usize,
 }
 
@@ -296,7 +296,7 @@ impl RecordPool {
     }
 
     /// An empty buffer with room for `steps` records.
-    fn take(&self, steps: usize) -> Vec<StepRecord> {
+    fn take(&self, steps: usize) -> StepColumns {
         // A poisoned lock only means a worker panicked holding it; the
         // vector of buffers is consistent after every single push or pop.
         let mut v = self
@@ -305,13 +305,12 @@ impl RecordPool {
             .unwrap_or_else(|e| e.into_inner())
             .pop()
             .unwrap_or_default();
-        v.clear();
-        v.reserve_exact(steps);
+        v.clear_for(steps);
         v
     }
 
     /// Keeps `v` for a later cell (or drops it when the pool is full).
-    fn give(&self, v: Vec<StepRecord>) {
+    fn give(&self, v: StepColumns) {
         if v.capacity() == 0 {
             return;
         }
@@ -326,7 +325,7 @@ impl RecordPool {
 struct CellResult {
     cell: Cell,
     summary: Result<TripSummary, String>,
-    records: Vec<StepRecord>,
+    records: StepColumns,
     design: Vec<ParamValue>,
 }
 
@@ -621,15 +620,15 @@ fn simulate_chunk(
     let mut files = output::encode_partitioned_summary(axes, &rows, &file, compression)?;
     let mut ts_rows = 0;
     if record {
-        let ts: Vec<(CellId, &[ParamValue], &[StepRecord])> = results
+        let ts: Vec<(CellId, &[ParamValue], &StepColumns)> = results
             .iter()
             .filter(|r| r.summary.is_ok())
-            .map(|r| (r.cell.id, r.cell.axes.as_slice(), r.records.as_slice()))
+            .map(|r| (r.cell.id, r.cell.axes.as_slice(), &r.records))
             .collect();
         // Every step is kept when the interval is not longer than the step.
         let every = every_s.filter(|&e| {
             ts.first()
-                .is_none_or(|c| c.2.first().is_none_or(|r| e > r.time_s + 1e-9))
+                .is_none_or(|c| c.2.time_s().first().is_none_or(|&t| e > t + 1e-9))
         });
         let ts_files = output::encode_partitioned_timeseries(axes, &ts, every, &file, compression)?;
         ts_rows = ts_files.iter().map(|f| f.rows).sum();
@@ -670,7 +669,7 @@ fn simulate_cell(
     design_names: &[Arc<str>],
     record_pool: &RecordPool,
 ) -> CellResult {
-    let mut records = Vec::new();
+    let mut records = StepColumns::default();
     let summary = resolver.resolve(&cell).map_err(|e| e.message).map(|trip| {
         if record {
             records = record_pool.take(trip.route.steps());
