@@ -484,14 +484,22 @@ fn expand_shows_the_grid_without_running() {
 fn sweep_time_series_are_the_trips_records() {
     // Three trips of different lengths (aggressive 6286 s, passive 7080 s,
     // standard 5400 s), one cell per chunk on one thread: record buffers are
-    // reused from cell to cell, a longer trip's for a shorter one.
+    // reused from cell to cell, a longer trip's for a shorter one. Every
+    // step, and every 7 s (decimated as recorded).
+    for every in [1u64, 7] {
+        time_series_match_records(every);
+    }
+}
+
+fn time_series_match_records(every: u64) {
     use evsweep::output::STEP_COLUMNS;
     use evsweep::run::{run, RunOptions};
     use evsweep::sim::record::StepRecord;
     use evsweep::sim::run_trip;
     use evsweep::sweep::{load_spec, Resolver};
     let dir = tempfile::tempdir().unwrap();
-    let text = r#"
+    let text = format!(
+        r#"
 name = "ts-records"
 [base]
 vehicle = "small_truck"
@@ -501,9 +509,10 @@ heating = "auto"
 [axes]
 driver = ["aggressive", "passive", "standard"]
 [output]
-timeseries = true
-"#;
-    let plan = load_spec(text, "ts-records.toml", &root(), 1_000).unwrap();
+timeseries = {{ every_s = {every} }}
+"#
+    );
+    let plan = load_spec(&text, "ts-records.toml", &root(), 1_000).unwrap();
     let opts = RunOptions {
         out: dir.path().to_path_buf(),
         threads: Some(1),
@@ -522,6 +531,12 @@ timeseries = true
         let trip = resolver.resolve(&cell).unwrap();
         let mut records: Vec<StepRecord> = Vec::new();
         run_trip(&trip.vehicle, &trip.route, &trip.conditions, &mut records);
+        // Steps k with time (k + 1)·1 s a multiple of `every`.
+        let records: Vec<(usize, StepRecord)> = records
+            .into_iter()
+            .enumerate()
+            .filter(|(k, _)| (k + 1) as u64 % every == 0)
+            .collect();
         // This cell's rows, in step order.
         let id = cell.id.to_string();
         let mut got: Vec<(u32, f64, Vec<f32>)> = Vec::new();
@@ -548,8 +563,8 @@ timeseries = true
             }
         }
         assert_eq!(got.len(), records.len(), "cell {i}");
-        for (k, ((step, time, v), rec)) in got.iter().zip(&records).enumerate() {
-            assert_eq!((*step as usize, *time), (k, rec.time_s), "cell {i}");
+        for ((step, time, v), (k, rec)) in got.iter().zip(&records) {
+            assert_eq!((*step as usize, *time), (*k, rec.time_s), "cell {i}");
             let want = [
                 ("speed_kmh", rec.speed_mps * 3.6),
                 ("target_speed_kmh", rec.target_speed_mps * 3.6),
@@ -571,5 +586,6 @@ timeseries = true
         rows += got.len();
     }
     assert_eq!(rows as u64, report.timeseries_rows);
-    assert_eq!(rows, 6286 + 7080 + 5400);
+    let e = every as usize;
+    assert_eq!(rows, 6286 / e + 7080 / e + 5400 / e);
 }

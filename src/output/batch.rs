@@ -124,14 +124,22 @@ step_fields! {
     brake_friction_kw = |r| r.brake_friction_w * KW_PER_W,
 }
 
-/// One trip's time series as the executor records it: `time_s` and the
-/// [`STEP_COLUMNS`], already narrowed to `f32` in output units, one
-/// contiguous column each. Recording converts each step once and stores it
-/// where the batch will read it, so building a batch copies whole columns
-/// instead of transposing records, and a step takes 112 bytes instead of a
-/// [`StepRecord`]'s 216.
+/// One trip's time series as the executor records it: the step indices,
+/// `time_s` and the [`STEP_COLUMNS`], already narrowed to `f32` in output
+/// units, one contiguous column each. Recording converts each step once and
+/// stores it where the batch will read it, so building a batch copies whole
+/// columns instead of transposing records, and a step takes 116 bytes
+/// instead of a [`StepRecord`]'s 216. With an interval ([`Self::every`]) it
+/// keeps only the steps [`timeseries_batch`] would keep at that interval, so
+/// a decimated series costs neither the conversion nor the memory of the
+/// steps it drops.
 #[derive(Debug, Clone, Default)]
 pub struct StepColumns {
+    /// Keep only steps whose `time_s` is a multiple of this (see `keep_step`).
+    every_s: Option<f64>,
+    /// Steps offered so far (kept or not).
+    seen: u64,
+    step: Vec<u32>,
     time_s: Vec<f64>,
     /// `N_STEP` columns of `cap` slots each; the first `time_s.len()` of
     /// every column are recorded.
@@ -140,19 +148,27 @@ pub struct StepColumns {
 }
 
 impl StepColumns {
-    /// Empty, with room for `steps` steps.
+    /// Empty, with room for `steps` steps, keeping every step.
     pub fn with_capacity(steps: usize) -> Self {
         let mut c = Self::default();
         c.reserve(steps);
         c
     }
 
-    /// Steps recorded.
+    /// Empty, keeping only the steps at multiples of `every_s` seconds
+    /// (`None`: every step), with room for `kept` of them.
+    pub fn every(every_s: Option<f64>, kept: usize) -> Self {
+        let mut c = Self::with_capacity(kept);
+        c.every_s = every_s;
+        c
+    }
+
+    /// Steps kept.
     pub fn len(&self) -> usize {
         self.time_s.len()
     }
 
-    /// No steps recorded.
+    /// No steps kept.
     pub fn is_empty(&self) -> bool {
         self.time_s.is_empty()
     }
@@ -162,13 +178,22 @@ impl StepColumns {
         self.cap
     }
 
-    /// Forgets the steps and keeps the memory, with room for `steps`.
-    pub fn clear_for(&mut self, steps: usize) {
-        self.time_s.clear();
-        self.reserve(steps);
+    /// Steps recorded, kept or not.
+    pub fn steps_seen(&self) -> u64 {
+        self.seen
     }
 
-    /// Makes room for `steps` steps in all (not additional ones).
+    /// Forgets the steps and keeps the memory: from now on keeps the steps
+    /// at multiples of `every_s` (`None`: all), with room for `kept`.
+    pub fn clear_for(&mut self, every_s: Option<f64>, kept: usize) {
+        self.every_s = every_s;
+        self.seen = 0;
+        self.step.clear();
+        self.time_s.clear();
+        self.reserve(kept);
+    }
+
+    /// Makes room for `steps` kept steps in all (not additional ones).
     pub fn reserve(&mut self, steps: usize) {
         if steps > self.cap {
             self.grow_to(steps);
@@ -191,9 +216,16 @@ impl StepColumns {
         self.values = values;
         self.cap = cap;
         self.time_s.reserve_exact(cap - n);
+        self.step.reserve_exact(cap - n);
     }
 
-    /// End-of-step times, s.
+    /// 0-based indices of the kept steps in the trip. (Past `u32::MAX`
+    /// steps they wrap; [`timeseries_batch`] rejects such a trip.)
+    pub fn step(&self) -> &[u32] {
+        &self.step
+    }
+
+    /// End-of-step times of the kept steps, s.
     pub fn time_s(&self) -> &[f64] {
         &self.time_s
     }
@@ -218,10 +250,18 @@ impl crate::sim::record::Recorder for StepColumns {
     // value goes from its register to its column.
     #[inline(always)]
     fn record(&mut self, r: &StepRecord) {
+        let index = self.seen;
+        self.seen += 1;
+        if let Some(e) = self.every_s {
+            if !keep_step(r.time_s, e) {
+                return;
+            }
+        }
         let k = self.len();
         if k == self.cap {
             self.grow_to((2 * k).max(1024));
         }
+        self.step.push(index as u32);
         self.time_s.push(r.time_s);
         let cap = self.cap;
         for (col, v) in self.values.chunks_exact_mut(cap).zip(step_values(r)) {
@@ -230,10 +270,12 @@ impl crate::sim::record::Recorder for StepColumns {
     }
 }
 
-/// Equal when the recorded steps are (whatever room either has left).
+/// Equal when the kept steps are (whatever room either has left).
 impl PartialEq for StepColumns {
     fn eq(&self, other: &Self) -> bool {
-        self.time_s == other.time_s && (0..N_STEP).all(|c| self.column(c) == other.column(c))
+        self.step == other.step
+            && self.time_s == other.time_s
+            && (0..N_STEP).all(|c| self.column(c) == other.column(c))
     }
 }
 
@@ -371,7 +413,7 @@ fn check_every(every_s: Option<f64>) -> Result<()> {
     }
 }
 
-/// Indices of the steps of one trip kept at `every_s` (`None`: all).
+/// Which of the recorded steps of one trip are kept at `every_s` (`None`: all).
 fn kept(steps: &StepColumns, every_s: Option<f64>) -> Option<Vec<usize>> {
     every_s.map(|e| {
         steps
@@ -445,23 +487,22 @@ pub(crate) fn timeseries_batch_with(
         for (b, &i) in axis_builders.iter_mut().zip(&stored) {
             b.push_n(&params[i], count, &axes.names[i], ci)?;
         }
-        if steps.len() > u32::MAX as usize + 1 {
+        if steps.steps_seen() > u32::MAX as u64 + 1 {
             return Err(OutputError::Overflow {
                 what: "steps of one trip",
-                value: steps.len() as u64,
+                value: steps.steps_seen(),
             });
         }
-        // Step indices fit in u32, checked above.
         match kept {
             None => {
-                step.extend(0..steps.len() as u32);
+                step.extend_from_slice(steps.step());
                 time.extend_from_slice(steps.time_s());
                 for (c, col) in values.iter_mut().enumerate() {
                     col.extend_from_slice(steps.column(c));
                 }
             }
             Some(ks) => {
-                step.extend(ks.iter().map(|&k| k as u32));
+                step.extend(ks.iter().map(|&k| steps.step()[k]));
                 time.extend(ks.iter().map(|&k| steps.time_s()[k]));
                 for (c, col) in values.iter_mut().enumerate() {
                     let src = steps.column(c);
@@ -611,15 +652,44 @@ pub(crate) mod tests {
         assert_eq!(c, exact);
         assert_ne!(c, StepColumns::from(&recs[..2499]));
         // Cleared, it keeps its room, and grows only when asked for more.
-        c.clear_for(100);
+        c.clear_for(None, 100);
         assert!(c.is_empty());
         assert_eq!(c.capacity(), 4096);
-        c.clear_for(5000);
+        c.clear_for(None, 5000);
         assert_eq!(c.capacity(), 5000);
         for r in &recs[..3] {
             c.record(r);
         }
         assert_eq!(c, StepColumns::from(&recs[..3]));
+
+        // Decimated as recorded (time_s = 1, 2, … s; every 10 s): the steps
+        // the batch keeps from the full record, with their indices.
+        let full = StepColumns::from(&recs[..]);
+        let mut dec = StepColumns::every(Some(10.0), 0);
+        for r in &recs {
+            dec.record(r);
+        }
+        assert_eq!((dec.len(), dec.steps_seen()), (250, 2500));
+        assert_eq!(dec.step()[..3], [9, 19, 29]);
+        assert_eq!(dec.time_s()[249], 2500.0);
+        let c_soc = STEP_COLUMNS.iter().position(|n| *n == "soc").unwrap();
+        assert_eq!(dec.column(c_soc)[1], full.column(c_soc)[19]);
+        let axes = AxisColumns::new(Vec::new(), Vec::new());
+        let id = CellId(3);
+        let from_full = timeseries_batch(&axes, &[(id, &[], &full)], Some(10.0)).unwrap();
+        let as_recorded = timeseries_batch(&axes, &[(id, &[], &dec)], None).unwrap();
+        assert_eq!(from_full, as_recorded);
+        // Filtering again at the same interval keeps them all.
+        assert_eq!(
+            timeseries_batch(&axes, &[(id, &[], &dec)], Some(10.0)).unwrap(),
+            as_recorded
+        );
+        // Reused for every step: the interval goes with the clearing.
+        dec.clear_for(None, 10);
+        for r in &recs[..5] {
+            dec.record(r);
+        }
+        assert_eq!(dec, StepColumns::from(&recs[..5]));
     }
 
     #[test]

@@ -295,8 +295,9 @@ impl RecordPool {
         }
     }
 
-    /// An empty buffer with room for `steps` records.
-    fn take(&self, steps: usize) -> StepColumns {
+    /// An empty buffer keeping the steps at multiples of `every_s` (`None`:
+    /// all), with room for `kept` of them.
+    fn take(&self, every_s: Option<f64>, kept: usize) -> StepColumns {
         // A poisoned lock only means a worker panicked holding it; the
         // vector of buffers is consistent after every single push or pop.
         let mut v = self
@@ -305,7 +306,7 @@ impl RecordPool {
             .unwrap_or_else(|e| e.into_inner())
             .pop()
             .unwrap_or_default();
-        v.clear_for(steps);
+        v.clear_for(every_s, kept);
         v
     }
 
@@ -602,7 +603,7 @@ fn simulate_chunk(
     // Cells of a chunk in parallel too; `collect` keeps their order.
     let results: Vec<CellResult> = cells
         .into_par_iter()
-        .map(|cell| simulate_cell(plan, resolver, cell, record, design_names, record_pool))
+        .map(|cell| simulate_cell(plan, resolver, cell, every_s, design_names, record_pool))
         .collect();
     let simulate_s = t1.elapsed().as_secs_f64();
 
@@ -625,12 +626,8 @@ fn simulate_chunk(
             .filter(|r| r.summary.is_ok())
             .map(|r| (r.cell.id, r.cell.axes.as_slice(), &r.records))
             .collect();
-        // Every step is kept when the interval is not longer than the step.
-        let every = every_s.filter(|&e| {
-            ts.first()
-                .is_none_or(|c| c.2.time_s().first().is_none_or(|&t| e > t + 1e-9))
-        });
-        let ts_files = output::encode_partitioned_timeseries(axes, &ts, every, &file, compression)?;
+        // (Decimated as recorded: see `simulate_cell`.)
+        let ts_files = output::encode_partitioned_timeseries(axes, &ts, None, &file, compression)?;
         ts_rows = ts_files.iter().map(|f| f.rows).sum();
         files.extend(ts_files);
     }
@@ -665,14 +662,25 @@ fn simulate_cell(
     plan: &Plan,
     resolver: &Resolver,
     cell: Cell,
-    record: bool,
+    every_s: Option<f64>,
     design_names: &[Arc<str>],
     record_pool: &RecordPool,
 ) -> CellResult {
     let mut records = StepColumns::default();
     let summary = resolver.resolve(&cell).map_err(|e| e.message).map(|trip| {
-        if record {
-            records = record_pool.take(trip.route.steps());
+        if let Some(every_s) = every_s {
+            // Steps are kept at multiples of the interval, as recorded;
+            // every step when the interval is not longer than the step.
+            let steps = trip.route.steps();
+            let dt = trip.route.dt_s;
+            let (every, kept) = if every_s > dt + 1e-9 {
+                // (Steps end at k·dt, k = 1 … steps: at most this many multiples.)
+                let kept = (steps as f64 * dt / every_s).floor() as usize + 1;
+                (Some(every_s), kept.min(steps))
+            } else {
+                (None, steps)
+            };
+            records = record_pool.take(every, kept);
             run_trip(&trip.vehicle, &trip.route, &trip.conditions, &mut records)
         } else {
             run_trip(&trip.vehicle, &trip.route, &trip.conditions, &mut NoRecord)
