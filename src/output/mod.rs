@@ -54,7 +54,7 @@ pub use write::{
     encode_cells, encode_parquet, encode_partitioned_summary, encode_partitioned_timeseries,
     part_file_name, read_table, remove_temporaries, write_cells, write_encoded,
     write_parquet_atomic, write_partitioned_summary, write_partitioned_timeseries, EncodedFile,
-    FileInfo, CELLS_TABLE, SUMMARY_TABLE, TIMESERIES_TABLE,
+    FileInfo, CELLS_TABLE, SMALL_FILE_ROWS, SUMMARY_TABLE, TIMESERIES_TABLE,
 };
 
 use arrow_schema::ArrowError;

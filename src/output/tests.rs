@@ -465,6 +465,53 @@ fn partitioned_write_creates_expected_directories() {
 }
 
 #[test]
+fn small_files_are_written_uncompressed() {
+    use parquet::basic::Compression as Codec;
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let codecs = |path: &Path| -> BTreeSet<String> {
+        let r = SerializedFileReader::new(std::fs::File::open(path).unwrap()).unwrap();
+        let rg = r.metadata().row_group(0);
+        (0..rg.num_columns())
+            .map(|c| format!("{:?}", rg.column(c).compression()))
+            .collect()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let axes = AxisColumns::new(names(&["v"]), vec![]);
+    let rec = StepColumns::from(&steps(SMALL_FILE_ROWS, 10.0)[..]);
+    let short = StepColumns::from(&steps(SMALL_FILE_ROWS - 1, 10.0)[..]);
+    let p = [ParamValue::Int(1)];
+    let zstd = format!(
+        "{:?}",
+        Codec::ZSTD(parquet::basic::ZstdLevel::try_new(1).unwrap())
+    );
+    for (name, cells, want) in [
+        ("a.parquet", [(CellId(1), &p[..], &rec)], zstd.as_str()),
+        ("b.parquet", [(CellId(1), &p[..], &short)], "UNCOMPRESSED"),
+    ] {
+        let f =
+            write_partitioned_timeseries(dir.path(), &axes, &cells, None, name, Compression::Zstd)
+                .unwrap();
+        assert_eq!(f.len(), 1);
+        let got = codecs(&dir.path().join(&f[0].path));
+        assert_eq!(got, BTreeSet::from([want.to_string()]), "{name}");
+    }
+    // Summaries too: a few rows, no compressor.
+    let (sum, _) = trip();
+    let rows: Vec<SummaryRow> = (0..3)
+        .map(|i| SummaryRow {
+            cell_id: CellId(i),
+            cell_index: i,
+            axes: &p,
+            result: Ok(&sum),
+        })
+        .collect();
+    let f = write_partitioned_summary(dir.path(), &axes, &rows, "s.parquet", Compression::Zstd)
+        .unwrap();
+    let got = codecs(&dir.path().join(&f[0].path));
+    assert_eq!(got, BTreeSet::from(["UNCOMPRESSED".to_string()]));
+}
+
+#[test]
 fn atomic_write_replaces_and_temporaries_are_removed() {
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path();

@@ -140,7 +140,18 @@ pub fn encode_parquet(batch: &RecordBatch, props: WriterProperties) -> Result<Ve
     Ok(w.into_inner()?)
 }
 
-/// Encodes one batch of a table partition.
+/// Files with fewer rows than this are written uncompressed. Their column
+/// chunks hold at most a kilobyte or so, which compression barely shrinks,
+/// while every compressed column chunk costs a compressor context: zstd's
+/// runs CPUID on creation, which traps to the hypervisor on a virtual
+/// machine (about 17 µs per column chunk on the one BENCHMARKS.md
+/// describes). A time-series sweep's chunks (32 cells) write summary and
+/// design-matrix files of a few dozen rows beside every time-series file:
+/// compressed, they made about 5 % of its run time.
+pub const SMALL_FILE_ROWS: usize = 128;
+
+/// Encodes one batch of a table partition; one of fewer than
+/// [`SMALL_FILE_ROWS`] rows uncompressed.
 fn encode_part(
     rel_dir: PathBuf,
     file_name: &str,
@@ -148,6 +159,14 @@ fn encode_part(
     props: WriterProperties,
 ) -> Result<EncodedFile> {
     let path = rel_dir.join(file_name);
+    let props = if batch.num_rows() < SMALL_FILE_ROWS {
+        props
+            .into_builder()
+            .set_compression(parquet::basic::Compression::UNCOMPRESSED)
+            .build()
+    } else {
+        props
+    };
     let data = encode_parquet(batch, props).map_err(|e| match e {
         OutputError::Parquet(source) => OutputError::ParquetFile {
             path: path.clone(),
