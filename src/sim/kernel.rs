@@ -63,7 +63,7 @@ pub(super) struct Series {
     /// The accessory model of the trip.
     accessories: Accessories,
     /// Each step's inputs.
-    steps: Vec<StepIn>,
+    steps: Arc<[StepIn]>,
     /// The tire's temperature and C_r at each step, where the temperature
     /// does not depend on the state: the 2021 model's lag in time since
     /// departure, or warm tires. `None` with the weather-driven extension.
@@ -72,8 +72,69 @@ pub(super) struct Series {
     full: RouteSums,
 }
 
+/// Everything [`Series::new`] reads, bit for bit (the tire aside, which has
+/// its own memo): the accessory model, the flat route's drag factor and the
+/// base altitude, the step, and the route's target speeds, ambient
+/// temperatures and daylight.
+struct SeriesKey {
+    accessories: Accessories,
+    drag: Option<u64>,
+    altitude: u64,
+    dt: u64,
+    target: Vec<f64>,
+    ambient: Vec<f64>,
+    daylight: Vec<bool>,
+}
+
+/// `a` and `b` equal bit for bit (so that `-0.0` and `0.0` differ, NaN equals itself).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len()
+        && a.chunks(16).zip(b.chunks(16)).all(|(x, y)| {
+            x.iter()
+                .zip(y)
+                .fold(0, |d, (p, q)| d | (p.to_bits() ^ q.to_bits()))
+                == 0
+        })
+}
+
+impl SeriesKey {
+    /// Whether this key is the one of `accessories`, `drag`, … on `route`.
+    fn matches(
+        &self,
+        accessories: &Accessories,
+        drag: Option<u64>,
+        altitude: u64,
+        route: &Route,
+        n: usize,
+    ) -> bool {
+        self.drag == drag
+            && self.altitude == altitude
+            && self.dt == route.dt_s.to_bits()
+            && self.daylight.len() == n
+            && self.accessories == *accessories
+            && self.daylight[..] == route.daylight[..n]
+            && same_bits(&self.ambient, &route.ambient_c[..n])
+            && same_bits(&self.target, &route.target_mps[..=n])
+    }
+}
+
+/// A memoized series: its key, its steps, the route's sums.
+type SeriesEntry = (SeriesKey, Arc<[StepIn]>, RouteSums);
+
+thread_local! {
+    /// The last few step series built on this thread. The cells of a sweep
+    /// over vehicle parameters other than the accessories and the drag
+    /// share their route and hence these (the key holds every input, so a
+    /// hit is exact; comparing it costs a fraction of building the series).
+    static SERIES: RefCell<Vec<SeriesEntry>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Step series kept per thread.
+const SERIES_MEMO: usize = 4;
+
 impl Series {
-    /// The series of `v` on `route` under `c`, in one pass.
+    /// The series of `v` on `route` under `c`: from this thread's memo, or
+    /// built in one pass (and kept).
     pub(super) fn new(v: &Vehicle, route: &Route, c: &Conditions) -> Self {
         let n = route.steps();
         let accessories = if c.accessories_on {
@@ -85,15 +146,59 @@ impl Series {
         } else {
             Accessories::off()
         };
+        let tire = (c.warm_tires || !c.extensions.weather_tire_temperature)
+            .then(|| TireSeries::memoized(v, route, c));
+        let drag = (is_flat(route) && c.air_density_uses_temperature)
+            .then_some(0.5 * v.drag_coefficient * v.frontal_area_m2);
+        let (drag_bits, altitude) = (drag.map(f64::to_bits), c.base_altitude_m.to_bits());
+        let (steps, full) = SERIES.with(|memo| {
+            let mut memo = memo.borrow_mut();
+            if let Some(i) = memo
+                .iter()
+                .position(|(k, ..)| k.matches(&accessories, drag_bits, altitude, route, n))
+            {
+                let hit = memo.remove(i);
+                let found = (Arc::clone(&hit.1), hit.2.clone());
+                memo.insert(0, hit);
+                return found;
+            }
+            let (steps, full) = Self::build(&accessories, drag, route, c);
+            let steps: Arc<[StepIn]> = steps.into();
+            let key = SeriesKey {
+                accessories: accessories.clone(),
+                drag: drag_bits,
+                altitude,
+                dt: route.dt_s.to_bits(),
+                target: route.target_mps[..=n].to_vec(),
+                ambient: route.ambient_c[..n].to_vec(),
+                daylight: route.daylight[..n].to_vec(),
+            };
+            memo.insert(0, (key, Arc::clone(&steps), full.clone()));
+            memo.truncate(SERIES_MEMO);
+            (steps, full)
+        });
+        Self {
+            accessories,
+            steps,
+            tire,
+            full,
+        }
+    }
+
+    /// Each step's inputs and the route's sums, for `accessories` and the
+    /// flat route's drag factor `drag`.
+    fn build(
+        accessories: &Accessories,
+        drag: Option<f64>,
+        route: &Route,
+        c: &Conditions,
+    ) -> (Vec<StepIn>, RouteSums) {
+        let n = route.steps();
         let (amb, day, target) = (
             &route.ambient_c[..n],
             &route.daylight[..n],
             &route.target_mps[1..=n],
         );
-        let tire = (c.warm_tires || !c.extensions.weather_tire_temperature)
-            .then(|| TireSeries::memoized(v, route, c));
-        let drag = (is_flat(route) && c.air_density_uses_temperature)
-            .then_some(0.5 * v.drag_coefficient * v.frontal_area_m2);
         let dt = route.dt_s;
         let mut prev = route.target_mps[0];
         let mut full = RouteSums::new(n as u64);
@@ -145,12 +250,7 @@ impl Series {
         full.aux = sum;
         full.ambient = ambient;
         full.target_dist = target_dist;
-        Self {
-            accessories,
-            steps,
-            tire,
-            full,
-        }
+        (steps, full)
     }
 }
 
@@ -1495,6 +1595,77 @@ mod tests {
     use crate::model::vehicle::VehicleSpec;
     use crate::sim::config::{TerrainKind, TripConfig};
     use std::path::Path;
+
+    /// The series' per-step inputs, bit for bit.
+    fn step_bits(s: &Series) -> Vec<[u64; 4]> {
+        s.steps
+            .iter()
+            .map(|i| [i.amb, i.aux_w, i.target, i.drag_k].map(f64::to_bits))
+            .collect()
+    }
+
+    #[test]
+    fn series_memo_hits_only_on_the_same_inputs() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+        // Flat, with ρ(T): the series carries the drag factor.
+        let cfg = TripConfig {
+            vehicle: "small_car".into(),
+            season: Season::Winter,
+            air_density_uses_temperature: true,
+            ..TripConfig::default()
+        };
+        let t = cfg.resolve(dir, None).unwrap();
+        let (v, route, c) = (&*t.vehicle, &*t.route, &t.conditions);
+        assert!(is_flat(route) && c.air_density_uses_temperature);
+        let fresh = || {
+            let acc = Accessories::new(&v.accessories, None).unwrap();
+            let drag = (is_flat(route) && c.air_density_uses_temperature)
+                .then_some(0.5 * v.drag_coefficient * v.frontal_area_m2);
+            Series::build(&acc, drag, route, c)
+        };
+        let a = Series::new(v, route, c);
+        let b = Series::new(v, route, c);
+        // A hit: the same steps, shared; equal to building them again.
+        assert!(Arc::ptr_eq(&a.steps, &b.steps));
+        let (built, full) = fresh();
+        let built_bits: Vec<[u64; 4]> = built
+            .iter()
+            .map(|i| [i.amb, i.aux_w, i.target, i.drag_k].map(f64::to_bits))
+            .collect();
+        assert_eq!(step_bits(&b), built_bits);
+        assert_eq!(b.full.aux, full.aux);
+        assert_eq!(b.full.ambient.to_bits(), full.ambient.to_bits());
+        // One ambient value a ulp colder, one daylight flag flipped, one
+        // target speed changed, other accessories, another drag: each
+        // misses the entry just used for the route as it is.
+        let misses = |other: &Series, what: &str| {
+            let base = Series::new(v, route, c);
+            assert_eq!(step_bits(&base), built_bits);
+            assert!(!Arc::ptr_eq(&other.steps, &base.steps), "{what}");
+        };
+        let mut r = route.clone();
+        r.ambient_c[100] = f64::from_bits(r.ambient_c[100].to_bits() + 1);
+        let m = Series::new(v, &r, c);
+        assert_ne!(step_bits(&m)[100], built_bits[100]);
+        misses(&m, "ambient");
+        let mut r = route.clone();
+        r.daylight[2000] = !r.daylight[2000];
+        misses(&Series::new(v, &r, c), "daylight");
+        let mut r = route.clone();
+        r.target_mps[5400] += 0.5;
+        misses(&Series::new(v, &r, c), "target");
+        let mut w = v.clone();
+        w.accessories.lighting_kw += 0.01;
+        misses(&Series::new(&w, route, c), "accessories");
+        let mut w = v.clone();
+        w.frontal_area_m2 *= 1.01;
+        let d = Series::new(&w, route, c);
+        assert_ne!(step_bits(&d)[0][3], built_bits[0][3]);
+        misses(&d, "drag");
+        let mut c2 = c.clone();
+        c2.base_altitude_m += 1.0;
+        misses(&Series::new(v, route, &c2), "altitude");
+    }
 
     /// Walks the aggressive truck's trip the way a candidate does (with a
     /// DC load `p_other` besides the drive) and checks every trace miss:
