@@ -585,6 +585,7 @@ impl<'a> Plant<'a> {
             a,
             v1,
             v_avg,
+            drag,
             ds,
             h1,
             sin_a,
@@ -718,6 +719,52 @@ impl<'a> Plant<'a> {
         }
     }
 
+    /// The slope `d slack/d a` of [`Plant::slack`] under `bound` at the
+    /// driving step `st`, from the step's own quantities: the wheel force
+    /// grows by `m_rot + 2·k_drag·|v_air|·dt/2` per m/s² (the mean speed by
+    /// `dt/2`), the torque in proportion, `T·ω` and the loss model's
+    /// `k_c·T² + k_i·ω + k_w·ω³ + C_0` by the chain rule. Exact on flat
+    /// roads; on hills it leaves out how the grade and the air density
+    /// change with the step's length. `None` where the step does not drive
+    /// or the DC power's bounds meet a measured map (no closed-form losses).
+    #[inline(always)]
+    fn slack_slope(&self, st: &DriveStep, bound: Bound) -> Option<f64> {
+        if st.p_wheel <= 0.0 {
+            return None;
+        }
+        let dv = 0.5 * self.dt;
+        let dw = self.omega_per_mps * dv;
+        let df = 2.0 * st.drag * (st.v_avg + self.wind).abs() * dv + self.m_frot;
+        let d_torque = df * self.torque_per_n_motoring;
+        let d_power = d_torque * st.omega + st.torque * dw;
+        let [inv_w, inv_t, inv_p, inv_inv, inv_b] = self.inv_limits;
+        Some(match bound {
+            Bound::Speed => -dw * inv_w,
+            // The smaller of the two, as in `slack`.
+            Bound::Torque => {
+                let by_torque = (self.peak_torque_nm - st.torque) * inv_t;
+                let by_power = (self.peak_power_w - st.torque * st.omega) * inv_p;
+                if by_torque <= by_power {
+                    -d_torque * inv_t
+                } else {
+                    -d_power * inv_p
+                }
+            }
+            Bound::Inverter | Bound::Battery => {
+                let l = self.loss.as_ref()?;
+                let d_loss = 2.0 * l.k_c * st.torque * d_torque
+                    + (l.k_i + 3.0 * l.k_w * st.omega * st.omega) * dw;
+                let d_dc = (d_power + d_loss) * self.inv_eta_inverter;
+                -d_dc
+                    * if bound == Bound::Inverter {
+                        inv_inv
+                    } else {
+                        inv_b
+                    }
+            }
+        })
+    }
+
     /// The limit a search for an infeasible step `first` follows: the one
     /// with the least slack there, among the motor's and inverter's and
     /// unless `SHARED` the battery's.
@@ -791,21 +838,29 @@ impl<'a> Plant<'a> {
     /// the largest DC power among the evaluations within the motor's limits
     /// that drive.
     ///
-    /// It keeps a bracket `[lo, hi]`, `lo` feasible and `hi` not, and
-    /// follows the [`Plant::slack`] of the limit the infeasible end breaks
-    /// most ([`Plant::binding`]; it switches when an infeasible point
-    /// breaks another): the secant through the last two points, else
+    /// It starts with Newton's method from the demand on the
+    /// [`Plant::slack`] of the limit the demand breaks most
+    /// ([`Plant::binding`]), with the slope of [`Plant::slack_slope`]: on
+    /// flat roads the first feasible iterate lies at the limit, after two
+    /// evaluations for most misses (2.6 per search on the aggressive
+    /// truck's trip, where the bracketing search alone took 4.4 plus the
+    /// coasting end). Where Newton cannot finish, it keeps a bracket
+    /// `[lo, hi]`, `lo` feasible and `hi` not (the tightest infeasible
+    /// iterate), and follows the slack of the limit the infeasible end
+    /// breaks most (it switches when an infeasible point breaks another):
+    /// the secant through the last two points, else
     /// regula falsi on the bracket with the Illinois modification (the end
     /// kept twice in a row has its slack halved), else bisection, and
     /// bisection after three evaluations that neither halved the bracket
     /// nor cut the slack to a quarter. The slack is smooth in the
     /// acceleration along one limit, so the secant converges superlinearly:
-    /// 3 to 4 evaluations instead of bisection's 40. It aims at a slack of
-    /// `TRACE_MISS_TARGET` and stops once `lo`'s slack is below
-    /// `TRACE_MISS_MARGIN` (1e-12: at the limit to rounding) or the bracket
-    /// is as narrow as 40 bisections leave it, so its answer lies at least
-    /// as close to the limit as bisection's did (results moved by at most
-    /// 1.5e-13 relative against the bisection).
+    /// 3 to 4 evaluations instead of bisection's 40. Both aim at a slack
+    /// of `TRACE_MISS_TARGET` and stop at a feasible driving step whose
+    /// slack is below `TRACE_MISS_MARGIN` (1e-12: at the limit to
+    /// rounding); the bracket also when it is as narrow as 40 bisections
+    /// leave it. So the answer lies at least as close to the limit as
+    /// bisection's did (results moved by at most 1.5e-13 relative against
+    /// the bisection, 2.9e-14 between the bracketing search and Newton's).
     #[inline(always)]
     fn limit_search<const SHARED: bool>(
         &self,
@@ -838,18 +893,65 @@ impl<'a> Plant<'a> {
                 st
             }};
         }
-        let resist = drag_force_n(
-            v.drag_coefficient,
-            v.frontal_area_m2,
-            self.rho_flat.unwrap_or(1.2),
-            vel,
-            self.wind,
-        ) + rolling_force_n(c_r, self.m, 1.0);
-        let a_zero = -(resist + grade_force_n(self.m, first.sin_a)) / self.m_frot;
-        let mut lo = a_zero.max(-vel / dt).min(a_dem);
-        let mut lo_step = eval!(lo);
+        // The search follows the slack of the limit the infeasible end
+        // broke most, aiming at a slack of TARGET (inside the stopping
+        // band, so that the point that ends it lies on the feasible side).
+        let mut bound = self.binding::<SHARED>(first, lim);
+        let gap = |st: &DriveStep, b: Bound| self.slack(st, lim, b) - TRACE_MISS_TARGET;
+        let stop = -vel / dt;
+
+        // First Newton's method from the demand, on the slope of the slack
+        // (`slack_slope`). Along a driving limit the slack is concave in the
+        // acceleration (force, torque, `T·ω` and the losses grow convexly
+        // with it), so the iterates stay on the infeasible side, each a
+        // tighter `hi`, and converge quadratically: the first feasible one
+        // lies in the stopping band, usually the second or third. Where it
+        // cannot go on (no slope, a step beyond the stop or the bracket, a
+        // feasible iterate outside the band, on hills), the bracketing
+        // search below takes over from what it found.
+        let (mut hi, mut hi_step) = (a_dem, *first);
+        let mut found_lo: Option<(f64, DriveStep)> = None;
+        for _ in 0..TRACE_MISS_NEWTON_STEPS {
+            let g = gap(&hi_step, bound);
+            let Some(slope) = self.slack_slope(&hi_step, bound) else {
+                break;
+            };
+            let x = hi - g / slope;
+            if !(slope < 0.0 && x > stop && x < hi) {
+                break;
+            }
+            let m = eval!(x);
+            if m.feasible {
+                if m.p_wheel > 0.0 && gap(&m, bound) <= TRACE_MISS_MARGIN - TRACE_MISS_TARGET {
+                    return Some((x, m, peak));
+                }
+                found_lo = Some((x, m));
+                break;
+            }
+            (hi, hi_step) = (x, m);
+            if gap(&m, bound) >= 0.0 {
+                // Another limit decided: follow the one broken most here.
+                bound = self.binding::<SHARED>(&m, lim);
+            }
+        }
+
+        let (mut lo, mut lo_step) = match found_lo {
+            Some(l) => l,
+            None => {
+                let resist = drag_force_n(
+                    v.drag_coefficient,
+                    v.frontal_area_m2,
+                    self.rho_flat.unwrap_or(1.2),
+                    vel,
+                    self.wind,
+                ) + rolling_force_n(c_r, self.m, 1.0);
+                let a_zero = -(resist + grade_force_n(self.m, first.sin_a)) / self.m_frot;
+                let lo = a_zero.max(stop).min(hi);
+                (lo, eval!(lo))
+            }
+        };
         if !lo_step.feasible {
-            lo = -vel / dt;
+            lo = stop;
             lo_step = eval!(lo);
         }
         if !lo_step.feasible {
@@ -857,12 +959,7 @@ impl<'a> Plant<'a> {
             // meet the demand (e.g. its loads exceed its power limit).
             return None;
         }
-        // The search follows the slack of the limit the infeasible end
-        // broke most, aiming at a slack of TARGET (inside the stopping
-        // band, so that the point that ends it lies on the feasible side).
-        let mut bound = self.binding::<SHARED>(first, lim);
-        let gap = |st: &DriveStep, b: Bound| self.slack(st, lim, b) - TRACE_MISS_TARGET;
-        let mut hi = a_dem;
+        let first = &hi_step;
         let (g0, g1) = (gap(first, bound), gap(&lo_step, bound));
         // Gaps of the ends (`g_lo` ≥ −TARGET, `g_hi` < 0 as verdicts go;
         // either may have been halved), the last two points evaluated (for
@@ -955,6 +1052,9 @@ const TRACE_MISS_WIDTH: f64 = 1.0 / (1u64 << 40) as f64;
 const TRACE_MISS_MARGIN: f64 = 1e-12;
 /// ... or after this many evaluations in any case.
 const TRACE_MISS_MAX_EVALS: usize = 64;
+/// Newton steps the search tries before it brackets (quadratic convergence
+/// from an error of the order of the demand: 1, 1e-2, 1e-4, 1e-8, 1e-16).
+const TRACE_MISS_NEWTON_STEPS: usize = 6;
 /// The slack it aims at: the middle of the band below `TRACE_MISS_MARGIN`.
 const TRACE_MISS_TARGET: f64 = 0.5 * TRACE_MISS_MARGIN;
 
@@ -1009,6 +1109,8 @@ struct DriveStep {
     a: f64,
     v1: f64,
     v_avg: f64,
+    /// `½·c_w·A·ρ` of the step, kg/m.
+    drag: f64,
     ds: f64,
     h1: f64,
     sin_a: f64,
@@ -1707,6 +1809,25 @@ mod tests {
             let mut st = drive(a_dem);
             if !st.feasible {
                 misses += 1;
+                if terrain == TerrainKind::Flat && st.p_wheel > 0.0 {
+                    // The search's slopes are the slack's derivatives there.
+                    for b in [Bound::Speed, Bound::Torque, Bound::Inverter, Bound::Battery] {
+                        let h = 1e-6;
+                        let fd = (p.slack(&drive(a_dem + h), &lim, b)
+                            - p.slack(&drive(a_dem - h), &lim, b))
+                            / (2.0 * h);
+                        let by_torque = (p.peak_torque_nm - st.torque) / p.peak_torque_nm;
+                        let by_power = (p.peak_power_w - st.torque * st.omega) / p.peak_power_w;
+                        if b == Bound::Torque && (by_torque - by_power).abs() < 1e-4 {
+                            continue; // (the kink of the envelope)
+                        }
+                        let slope = p.slack_slope(&st, b).unwrap();
+                        assert!(
+                            (slope - fd).abs() <= 1e-6 * fd.abs().max(1e-3),
+                            "step {k} {b:?}: slope {slope}, finite difference {fd}"
+                        );
+                    }
+                }
                 let at = At {
                     k,
                     vel,
