@@ -828,6 +828,17 @@ impl<'a> Plant<'a> {
                 };
                 return Some((st, peak));
             }
+            // The battery's limit bound somewhere on the way. The motor's
+            // largest feasible acceleration bounds the answer from above:
+            // within the battery's limit too, it is the answer; else the
+            // search goes on from there (under every limit).
+            let top = self.drive::<false>(at.k, at.vel, a, at.s_pos, at.h0, at.c_r, lim);
+            if top.feasible {
+                return Some((top, peak));
+            }
+            return self
+                .limit_search::<false>(at, a, lim, &top)
+                .map(|(_, st, peak)| (st, peak));
         }
         self.limit_search::<false>(at, a_dem, lim, first)
             .map(|(_, st, peak)| (st, peak))
