@@ -457,24 +457,3 @@ fn large_grids_check_each_value_once() {
         .to_string();
     assert!(e.starts_with("sweeps/t.toml:5:1: cell {head_wind_mps=0, vehicle.mass.payload_kg=0, vehicle.battery.capacity_kwh=-1}: vehicle.battery.capacity_kwh = -1"), "{e}");
 }
-
-/// Expansion speed (run in release: `cargo test --release --lib sweep::tests::expansion_speed -- --ignored --nocapture`).
-#[test]
-#[ignore = "timing; run by hand in release"]
-fn expansion_speed() {
-    let text = "name = \"x\"\n[base]\nclimate = \"germany\"\n[axes]\nvehicle = [\"small_car\", \"small_truck\"]\ndriver = [\"passive\", \"standard\", \"aggressive\"]\nseason = [\"summer\", \"transition\", \"winter\"]\nterrain = [\"flat\", \"hilly\"]\nclimate = [\"germany\", \"madrid\", \"helsinki\"]\ntechnology_year = [2020, 2030, 2050]\n\"vehicle.battery.capacity_kwh\" = { from = 40, to = 130, step = 10 }\n\"vehicle.mass.payload_kg\" = { from = 0, to = 900, step = 100 }\n\"vehicle.motor.max_efficiency\" = [0.90, 0.91, 0.92, 0.93, 0.94]\n\"vehicle.inverter.efficiency\" = { from = 0.95, to = 0.985, step = 0.005 }\n\"start_soc\" = [0.6, 0.9]\nhead_wind_mps = [0, 2, 4, 6]\n";
-    let parsed = super::spec::parse(text, "t", u64::MAX).unwrap();
-    let grid = Grid::new(&parsed.spec).unwrap();
-    assert_eq!(grid.len(), 2 * 3 * 3 * 2 * 3 * 3 * 10 * 10 * 5 * 8 * 2 * 4);
-    let t = std::time::Instant::now();
-    let mut acc = 0u64;
-    for i in 0..grid.len() {
-        acc ^= grid.cell(i).id.0;
-    }
-    let s = t.elapsed().as_secs_f64();
-    println!(
-        "expanded {} cells with ids in {s:.2} s ({:.1} M cells/s), xor {acc:x}",
-        grid.len(),
-        grid.len() as f64 / s / 1e6
-    );
-}
