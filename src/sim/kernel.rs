@@ -73,48 +73,49 @@ pub(super) struct Series {
 }
 
 /// Everything [`Series::new`] reads, bit for bit (the tire aside, which has
-/// its own memo): the accessory model, the flat route's drag factor and the
-/// base altitude, the step, and the route's target speeds, ambient
-/// temperatures and daylight.
+/// its own memo), besides what its steps hold themselves (each step's
+/// ambient temperature and target speed): the accessory model, the flat
+/// route's drag factor and the base altitude, the step, the first target
+/// speed, and the daylight.
 struct SeriesKey {
     accessories: Accessories,
     drag: Option<u64>,
     altitude: u64,
     dt: u64,
-    target: Vec<f64>,
-    ambient: Vec<f64>,
+    target0: u64,
     daylight: Vec<bool>,
 }
 
-/// `a` and `b` equal bit for bit (so that `-0.0` and `0.0` differ, NaN equals itself).
-fn same_bits(a: &[f64], b: &[f64]) -> bool {
-    a.len() == b.len()
-        && a.chunks(16).zip(b.chunks(16)).all(|(x, y)| {
-            x.iter()
-                .zip(y)
-                .fold(0, |d, (p, q)| d | (p.to_bits() ^ q.to_bits()))
-                == 0
-        })
-}
-
 impl SeriesKey {
-    /// Whether this key is the one of `accessories`, `drag`, … on `route`.
+    /// Whether this key, with the `steps` built for it, is the one of
+    /// `accessories`, `drag`, … on `route` (`n` steps). Compares bits, so
+    /// that `-0.0` and `0.0` differ and NaN equals itself.
     fn matches(
         &self,
+        steps: &[StepIn],
         accessories: &Accessories,
         drag: Option<u64>,
         altitude: u64,
         route: &Route,
         n: usize,
     ) -> bool {
+        let (amb, target) = (&route.ambient_c[..n], &route.target_mps[1..=n]);
         self.drag == drag
             && self.altitude == altitude
             && self.dt == route.dt_s.to_bits()
-            && self.daylight.len() == n
+            && steps.len() == n
+            && self.target0 == route.target_mps[0].to_bits()
             && self.accessories == *accessories
             && self.daylight[..] == route.daylight[..n]
-            && same_bits(&self.ambient, &route.ambient_c[..n])
-            && same_bits(&self.target, &route.target_mps[..=n])
+            && steps
+                .chunks(16)
+                .zip(amb.chunks(16))
+                .zip(target.chunks(16))
+                .all(|((st, a), t)| {
+                    st.iter().zip(a).zip(t).fold(0, |d, ((s, a), t)| {
+                        d | (s.amb.to_bits() ^ a.to_bits()) | (s.target.to_bits() ^ t.to_bits())
+                    }) == 0
+                })
     }
 }
 
@@ -155,7 +156,7 @@ impl Series {
             let mut memo = memo.borrow_mut();
             if let Some(i) = memo
                 .iter()
-                .position(|(k, ..)| k.matches(&accessories, drag_bits, altitude, route, n))
+                .position(|(k, st, _)| k.matches(st, &accessories, drag_bits, altitude, route, n))
             {
                 let hit = memo.remove(i);
                 let found = (Arc::clone(&hit.1), hit.2.clone());
@@ -163,14 +164,12 @@ impl Series {
                 return found;
             }
             let (steps, full) = Self::build(&accessories, drag, route, c);
-            let steps: Arc<[StepIn]> = steps.into();
             let key = SeriesKey {
                 accessories: accessories.clone(),
                 drag: drag_bits,
                 altitude,
                 dt: route.dt_s.to_bits(),
-                target: route.target_mps[..=n].to_vec(),
-                ambient: route.ambient_c[..n].to_vec(),
+                target0: route.target_mps[0].to_bits(),
                 daylight: route.daylight[..n].to_vec(),
             };
             memo.insert(0, (key, Arc::clone(&steps), full.clone()));
@@ -192,7 +191,7 @@ impl Series {
         drag: Option<f64>,
         route: &Route,
         c: &Conditions,
-    ) -> (Vec<StepIn>, RouteSums) {
+    ) -> (Arc<[StepIn]>, RouteSums) {
         let n = route.steps();
         let (amb, day, target) = (
             &route.ambient_c[..n],
@@ -219,7 +218,8 @@ impl Series {
             }
         };
         let inputs = amb.iter().zip(day).zip(target);
-        let (steps, sum): (Vec<StepIn>, _) = match accessories.linear() {
+        // (Collected straight into the shared slice: one allocation, no copy.)
+        let (steps, sum): (Arc<[StepIn]>, _) = match accessories.linear() {
             // Without the cabin model the load is linear in three factors
             // of ambient and daylight: sum those, not the seven lines.
             Some(lin) => {
