@@ -71,6 +71,40 @@ fn trip_fixed_heating<const TRUCK: bool>(bencher: Bencher, driver: Driver) {
         .bench(|| run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord));
 }
 
+/// One trip on a route the per-thread memos have not kept (the passive car,
+/// 15 January, flat, preheat): eight departure hours in turn, more than the
+/// memos hold, so every trip builds its per-step series and tire series, as
+/// the first cell on each new route of a sweep does. The trips above run
+/// one route again and again, as the cells of a sweep over vehicle
+/// parameters do.
+#[divan::bench]
+fn trip_new_route(bencher: Bencher) {
+    let trips: Vec<ResolvedTrip> = (0..8)
+        .map(|i| {
+            let c = TripConfig {
+                vehicle: "small_car".into(),
+                driver: Driver::Passive,
+                season: Season::Winter,
+                terrain: TerrainKind::Flat,
+                heating: HeatingStrategy::Preheat,
+                month: Some(1),
+                day: Some(15),
+                departure_h: Some(6.0 + i as f64),
+                ..TripConfig::default()
+            };
+            c.resolve(root(), None).expect("bench trip resolves")
+        })
+        .collect();
+    let mut i = 0;
+    bencher
+        .counter(ItemsCount::new(trips[0].route.steps()))
+        .bench_local(|| {
+            let t = &trips[i % trips.len()];
+            i += 1;
+            run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord)
+        });
+}
+
 /// One trip, heating = auto (preheat and en route compared): winter, flat.
 #[divan::bench(args = DRIVERS, consts = [false, true])]
 fn trip_auto_heating<const TRUCK: bool>(bencher: Bencher, driver: Driver) {
