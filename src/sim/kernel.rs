@@ -797,7 +797,9 @@ impl<'a> Plant<'a> {
     /// evaluation that drove within the motor's limits (the test
     /// [`lane_step`] makes on the shared pass's step), the verdicts it
     /// would have had with that limit are the same, and so is the answer.
-    /// Only where the limit binds does it search again with it.
+    /// Only where the limit binds does it search on with it, from the
+    /// motor's largest feasible acceleration (an upper bound of the answer,
+    /// and the answer itself where the battery allows it).
     #[cold]
     #[inline(never)]
     fn trace_miss<const SHARED: bool>(
