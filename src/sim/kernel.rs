@@ -1789,11 +1789,24 @@ mod tests {
     /// plain bisection of 60 steps to 1e-9 m/s². Returns the misses and
     /// those where the battery's limit decided.
     fn check_misses(terrain: TerrainKind, p_other_frac: f64, max_rpm: f64) -> (usize, usize) {
+        check_misses_with(terrain, p_other_frac, max_rpm, 0.0, 1.0)
+    }
+
+    /// [`check_misses`] with a head wind, m/s, and a step, s.
+    fn check_misses_with(
+        terrain: TerrainKind,
+        p_other_frac: f64,
+        max_rpm: f64,
+        head_wind_mps: f64,
+        dt_s: f64,
+    ) -> (usize, usize) {
         let cfg = TripConfig {
             vehicle: "small_truck".into(),
             driver: Driver::Aggressive,
             season: Season::Winter,
             terrain,
+            head_wind_mps,
+            dt_s,
             ..TripConfig::default()
         };
         let mut spec = VehicleSpec::preset("small_truck").unwrap();
@@ -1887,6 +1900,15 @@ mod tests {
         // motorway exceeds: above it only coasting is feasible.
         let (fast, _) = check_misses(TerrainKind::Flat, 0.0, 6000.0);
         let (fast_hilly, _) = check_misses(TerrainKind::Hilly, 0.0, 6000.0);
+        // Flat with the battery deciding (Newton's slopes exact there), and
+        // into a head wind at half-second steps.
+        let (_, flat_loaded_batt) = check_misses(TerrainKind::Flat, 0.3, 9000.0);
+        let (windy, _) = check_misses_with(TerrainKind::Flat, 0.0, 9000.0, 10.0, 0.5);
+        assert!(
+            flat_loaded_batt > flat_batt,
+            "{flat_loaded_batt} {flat_batt}"
+        );
+        assert!(windy > flat, "{windy} {flat}");
         assert!(
             fast > flat && fast_hilly > hilly,
             "{fast} {flat} {fast_hilly} {hilly}"
