@@ -202,12 +202,15 @@ impl Series {
         let mut prev = route.target_mps[0];
         let mut full = RouteSums::new(n as u64);
         let (mut ambient, mut target_dist) = (0.0, 0.0);
+        // `air_density_kgpm3(altitude, a, true)` is the altitude's density
+        // (the same for every step: computed once) times 288.15/(a + 273.15).
+        let rho_alt = air_density_kgpm3(c.base_altitude_m + 0.0, 0.0, false);
         let mut step_in = |a: f64, tg: f64, aux_w: f64| {
             ambient += a;
             target_dist += 0.5 * (prev + tg) * dt;
             prev = tg;
             let drag_k = match drag {
-                Some(h) => h * air_density_kgpm3(c.base_altitude_m + 0.0, a, true),
+                Some(h) => h * (rho_alt * 288.15 / (a + 273.15)),
                 None => 0.0,
             };
             StepIn {
@@ -1748,6 +1751,12 @@ mod tests {
             .map(|i| [i.amb, i.aux_w, i.target, i.drag_k].map(f64::to_bits))
             .collect();
         assert_eq!(step_bits(&b), built_bits);
+        // The drag factor is ½·c_w·A·ρ(altitude, ambient), bit for bit.
+        let h = 0.5 * v.drag_coefficient * v.frontal_area_m2;
+        for (st, &amb) in b.steps.iter().zip(&route.ambient_c).step_by(97) {
+            let rho = crate::model::forces::air_density_kgpm3(c.base_altitude_m, amb, true);
+            assert_eq!(st.drag_k.to_bits(), (h * rho).to_bits());
+        }
         assert_eq!(b.full.aux, full.aux);
         assert_eq!(b.full.ambient.to_bits(), full.ambient.to_bits());
         // One ambient value a ulp colder, one daylight flag flipped, one
