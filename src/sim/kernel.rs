@@ -130,7 +130,8 @@ thread_local! {
     static SERIES: RefCell<Vec<SeriesEntry>> = const { RefCell::new(Vec::new()) };
 }
 
-/// Step series kept per thread.
+/// Step series kept per thread (32 bytes a step: about 230 kB each for the
+/// 2-hour NEDC runs, so about 1 MB per worker thread at most).
 const SERIES_MEMO: usize = 4;
 
 impl Series {
