@@ -1,8 +1,7 @@
 //! File IO: atomic Parquet files, Hive-partitioned tables, cleanup after a
 //! crash, and reading a table back.
 
-use super::batch::StepColumns;
-use super::batch::{summary_batch_with, timeseries_batch_with, SummaryRow};
+use super::batch::{summary_batch_with, timeseries_batch_with, StepColumns, SummaryRow};
 use super::columns::AxisColumns;
 use super::partition::{decode_partition_value, divide_by_partition, partition_path};
 use super::props::{summary_writer_properties, writer_properties_for, Compression};

@@ -976,8 +976,7 @@ impl<'a> Plant<'a> {
             // meet the demand (e.g. its loads exceed its power limit).
             return None;
         }
-        let first = &hi_step;
-        let (g0, g1) = (gap(first, bound), gap(&lo_step, bound));
+        let (g0, g1) = (gap(&hi_step, bound), gap(&lo_step, bound));
         // Gaps of the ends (`g_lo` ≥ −TARGET, `g_hi` < 0 as verdicts go;
         // either may have been halved), the last two points evaluated (for
         // the secant), the gap at `lo` as evaluated.
