@@ -235,6 +235,26 @@ impl StepColumns {
         &self.values[c * self.cap..c * self.cap + self.len()]
     }
 
+    /// The kept steps at multiples of `every_s` seconds (within 1e-9 s), as
+    /// if recorded with that interval.
+    pub fn decimated(&self, every_s: f64) -> StepColumns {
+        let kept: Vec<usize> = (0..self.len())
+            .filter(|&k| keep_step(self.time_s[k], every_s))
+            .collect();
+        let mut out = StepColumns::every(Some(every_s), kept.len());
+        out.seen = self.seen;
+        out.step = kept.iter().map(|&k| self.step[k]).collect();
+        out.time_s = kept.iter().map(|&k| self.time_s[k]).collect();
+        let cap = out.cap;
+        for c in 0..N_STEP {
+            let src = self.column(c);
+            for (dst, &k) in out.values[c * cap..].iter_mut().zip(&kept) {
+                *dst = src[k];
+            }
+        }
+        out
+    }
+
     /// The column named `name` in [`STEP_COLUMNS`].
     pub fn column_by_name(&self, name: &str) -> Option<&[f32]> {
         STEP_COLUMNS
@@ -406,7 +426,7 @@ fn keep_step(time_s: f64, every_s: f64) -> bool {
     (time_s - q * every_s).abs() <= 1e-9
 }
 
-fn check_every(every_s: Option<f64>) -> Result<()> {
+pub(crate) fn check_every(every_s: Option<f64>) -> Result<()> {
     match every_s {
         Some(e) if !(e.is_finite() && e > 0.0) => Err(OutputError::InvalidEvery { every_s: e }),
         _ => Ok(()),

@@ -106,6 +106,21 @@ where
         .collect())
 }
 
+/// The error for value `v` in column `column` (of kind `expected`) at `row`.
+pub(crate) fn kind_mismatch(
+    expected: ColumnKind,
+    v: &ParamValue,
+    column: &str,
+    row: usize,
+) -> OutputError {
+    OutputError::ColumnType {
+        column: column.to_string(),
+        row,
+        expected: expected.name(),
+        found: ColumnKind::of(v).name(),
+    }
+}
+
 pub(crate) fn check_width(row: usize, expected: usize, found: usize) -> Result<()> {
     if expected == found {
         Ok(())
@@ -280,14 +295,7 @@ impl ColumnBuilder {
             }
             (ColumnBuilder::Float(c), ParamValue::Float(x)) => c.extend(std::iter::repeat_n(*x, n)),
             (ColumnBuilder::Bool(c), ParamValue::Bool(b)) => c.extend(std::iter::repeat_n(*b, n)),
-            (_, v) => {
-                return Err(OutputError::ColumnType {
-                    column: column.to_string(),
-                    row,
-                    expected: expected.name(),
-                    found: ColumnKind::of(v).name(),
-                })
-            }
+            (_, v) => return Err(kind_mismatch(expected, v, column, row)),
         }
         Ok(())
     }

@@ -30,6 +30,7 @@ mod manifest;
 mod partition;
 mod props;
 mod totals;
+mod tsfile;
 mod write;
 
 #[cfg(test)]

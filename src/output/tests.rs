@@ -465,6 +465,87 @@ fn partitioned_write_creates_expected_directories() {
 }
 
 #[test]
+fn timeseries_files_hold_what_the_batch_holds() {
+    // Every axis kind; 160,001 rows, so two row groups with the second
+    // cell split between them; and decimated.
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let axes = AxisColumns::new(names(&["vehicle", "n", "x", "on"]), vec![]);
+    let (a, b) = (steps(70_000, 10.0), steps(90_001, 20.0));
+    let (a, b) = (StepColumns::from(&a[..]), StepColumns::from(&b[..]));
+    let params = [
+        vec![
+            s("car"),
+            ParamValue::Int(3),
+            ParamValue::Int(2),
+            ParamValue::Bool(true),
+        ],
+        vec![
+            s("truck"),
+            ParamValue::Int(-1),
+            ParamValue::Float(2.5),
+            ParamValue::Bool(false),
+        ],
+    ];
+    let cells = [
+        (CellId(7), &params[0][..], &a),
+        (CellId(8), &params[1][..], &b),
+    ];
+    for (every, groups) in [(None, 2), (Some(10.0), 1)] {
+        let dir = tempfile::tempdir().unwrap();
+        let f = write_partitioned_timeseries(
+            dir.path(),
+            &axes,
+            &cells,
+            every,
+            "p.parquet",
+            Compression::Zstd,
+        )
+        .unwrap();
+        let want = timeseries_batch(&axes, &cells, every).unwrap();
+        assert_eq!(f.len(), 1);
+        assert_eq!(f[0].rows, want.num_rows() as u64);
+        let file = std::fs::File::open(dir.path().join(&f[0].path)).unwrap();
+        let meta = SerializedFileReader::new(file).unwrap().metadata().clone();
+        assert_eq!(meta.num_row_groups(), groups, "{every:?}");
+        let got = read_table(dir.path(), TIMESERIES_TABLE).unwrap();
+        assert_eq!(total_rows(&got), want.num_rows());
+        let mut offset = 0;
+        for g in &got {
+            assert_eq!(g.schema().fields(), want.schema().fields());
+            let w = want.slice(offset, g.num_rows());
+            for (c, (x, y)) in g.columns().iter().zip(w.columns()).enumerate() {
+                assert_eq!(
+                    x.as_ref(),
+                    y.as_ref(),
+                    "{every:?} column {c} rows {offset}.."
+                );
+            }
+            offset += g.num_rows();
+        }
+    }
+    // A value of the wrong kind is the batch's error, with the column.
+    let bad = [vec![
+        s("car"),
+        s("three"),
+        ParamValue::Int(2),
+        ParamValue::Bool(true),
+    ]];
+    let cells = [(CellId(9), &bad[0][..], &a)];
+    let kinds = [
+        ColumnKind::Str,
+        ColumnKind::Int,
+        ColumnKind::Float,
+        ColumnKind::Bool,
+    ];
+    let axes =
+        AxisColumns::new(names(&["vehicle", "n", "x", "on"]), vec![]).with_kinds(kinds.to_vec());
+    let e = encode_partitioned_timeseries(&axes, &cells, None, "p.parquet", Compression::Zstd)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`n`") && e.contains("row 0"), "{e}");
+}
+
+#[test]
 fn small_files_are_written_uncompressed() {
     use parquet::basic::Compression as Codec;
     use parquet::file::reader::{FileReader, SerializedFileReader};

@@ -1,10 +1,11 @@
 //! File IO: atomic Parquet files, Hive-partitioned tables, cleanup after a
 //! crash, and reading a table back.
 
-use super::batch::{summary_batch_with, timeseries_batch_with, StepColumns, SummaryRow};
+use super::batch::{check_every, summary_batch_with, timeseries_schema, StepColumns, SummaryRow};
 use super::columns::AxisColumns;
 use super::partition::{decode_partition_value, divide_by_partition, partition_path};
 use super::props::{summary_writer_properties, writer_properties_for, Compression};
+use super::tsfile::encode_timeseries;
 use super::{io_err, OutputError, Result};
 use crate::sweep::cell::{CellId, ParamValue};
 use arrow_array::{ArrayRef, RecordBatch, StringArray};
@@ -149,6 +150,29 @@ pub fn encode_parquet(batch: &RecordBatch, props: WriterProperties) -> Result<Ve
 /// compressed, they made about 5 % of its run time.
 pub const SMALL_FILE_ROWS: usize = 128;
 
+/// `props` for a file of `rows` rows: uncompressed below [`SMALL_FILE_ROWS`].
+fn for_rows(props: WriterProperties, rows: usize) -> WriterProperties {
+    if rows < SMALL_FILE_ROWS {
+        props
+            .into_builder()
+            .set_compression(parquet::basic::Compression::UNCOMPRESSED)
+            .build()
+    } else {
+        props
+    }
+}
+
+/// A Parquet error while encoding `path`, with the path.
+fn in_file(e: OutputError, path: &Path) -> OutputError {
+    match e {
+        OutputError::Parquet(source) => OutputError::ParquetFile {
+            path: path.to_path_buf(),
+            source,
+        },
+        e => e,
+    }
+}
+
 /// Encodes one batch of a table partition; one of fewer than
 /// [`SMALL_FILE_ROWS`] rows uncompressed.
 fn encode_part(
@@ -158,21 +182,8 @@ fn encode_part(
     props: WriterProperties,
 ) -> Result<EncodedFile> {
     let path = rel_dir.join(file_name);
-    let props = if batch.num_rows() < SMALL_FILE_ROWS {
-        props
-            .into_builder()
-            .set_compression(parquet::basic::Compression::UNCOMPRESSED)
-            .build()
-    } else {
-        props
-    };
-    let data = encode_parquet(batch, props).map_err(|e| match e {
-        OutputError::Parquet(source) => OutputError::ParquetFile {
-            path: path.clone(),
-            source,
-        },
-        e => e,
-    })?;
+    let props = for_rows(props, batch.num_rows());
+    let data = encode_parquet(batch, props).map_err(|e| in_file(e, &path))?;
     Ok(EncodedFile {
         path,
         rows: batch.num_rows() as u64,
@@ -247,7 +258,10 @@ pub fn write_partitioned_summary(
 }
 
 /// Encodes the time series of `cells`, one file per partition, in memory
-/// (no IO): the CPU part of [`write_partitioned_timeseries`], for worker threads.
+/// (no IO): the CPU part of [`write_partitioned_timeseries`], for worker
+/// threads. The columns and rows are those of [`super::timeseries_batch`];
+/// the files are written from the recorded columns through Parquet's
+/// column writers (see `tsfile`). Partitions left without rows get no file.
 pub fn encode_partitioned_timeseries(
     axes: &AxisColumns,
     cells: &[(CellId, &[ParamValue], &StepColumns)],
@@ -255,19 +269,39 @@ pub fn encode_partitioned_timeseries(
     file_name: &str,
     c: Compression,
 ) -> Result<Vec<EncodedFile>> {
+    check_every(every_s)?;
     let kinds = axes.kinds_for(cells.iter().map(|c| c.1))?;
     let keys = partition_keys(axes, cells.iter().map(|c| c.1))?;
+    let decimated: Vec<StepColumns> = match every_s {
+        Some(e) => cells.iter().map(|c| c.2.decimated(e)).collect(),
+        None => Vec::new(),
+    };
     let mut files = Vec::new();
     for (values, idx) in divide_by_partition(&keys) {
-        let part: Vec<(CellId, &[ParamValue], &StepColumns)> =
-            idx.iter().map(|&i| cells[i]).collect();
-        let batch = timeseries_batch_with(axes, &kinds, &part, every_s)?;
-        if batch.num_rows() == 0 {
+        let part: Vec<(CellId, &[ParamValue], &StepColumns)> = idx
+            .iter()
+            .map(|&i| {
+                let (id, params, steps) = cells[i];
+                (id, params, decimated.get(i).unwrap_or(steps))
+            })
+            .collect();
+        let rows: usize = part.iter().map(|c| c.2.len()).sum();
+        if rows == 0 {
             continue;
         }
         let rel = Path::new(TIMESERIES_TABLE).join(partition_path(&axes.partition_keys(&values)));
-        let props = writer_properties_for(&batch.schema(), c);
-        files.push(encode_part(rel, file_name, &batch, props)?);
+        let path = rel.join(file_name);
+        let props = for_rows(
+            writer_properties_for(&timeseries_schema(axes, &kinds), c),
+            rows,
+        );
+        let (data, rows) =
+            encode_timeseries(axes, &kinds, &part, props).map_err(|e| in_file(e, &path))?;
+        files.push(EncodedFile {
+            path,
+            rows: rows as u64,
+            data,
+        });
     }
     Ok(files)
 }

@@ -1,0 +1,172 @@
+//! The time-series table written through Parquet's column writers (pure, no
+//! IO).
+//!
+//! The same file as [`super::timeseries_batch`] encoded by the Arrow writer
+//! would be — the same schema (with the Arrow schema in the metadata, so
+//! Arrow readers get the dictionary and unsigned types back), values,
+//! encodings, statistics and row groups of [`ROW_GROUP_ROWS`] — but written
+//! from the recorded columns directly: no batch to copy every cell into,
+//! and none of the per-value index the Arrow writer builds and gathers
+//! through for columns without nulls. On the recorded `f32` columns that is
+//! about 30 % less encoding time (BENCHMARKS.md). Page boundaries may fall
+//! elsewhere, so the bytes differ from the Arrow writer's.
+
+use super::batch::{timeseries_schema, StepColumns, STEP_COLUMNS};
+use super::columns::{check_width, kind_mismatch, AxisColumns, ColumnKind};
+use super::props::ROW_GROUP_ROWS;
+use super::{OutputError, Result};
+use crate::sweep::cell::{CellId, ParamValue};
+use parquet::arrow::{add_encoded_arrow_schema_to_metadata, ArrowSchemaConverter};
+use parquet::data_type::{
+    BoolType, ByteArray, ByteArrayType, DataType as ParquetType, DoubleType, FloatType, Int32Type,
+    Int64Type,
+};
+use parquet::file::properties::WriterProperties;
+use parquet::file::writer::{
+    SerializedColumnWriter, SerializedFileWriter, SerializedRowGroupWriter,
+};
+use std::ops::Range;
+use std::sync::Arc;
+
+/// One cell's value of a stored axis column, as Parquet stores it.
+#[derive(Clone)]
+enum Scalar {
+    Bytes(ByteArray),
+    Int(i64),
+    Float(f64),
+    Bool(bool),
+}
+
+/// `v` as a value of a `kind` column (integers widen to floats, as in
+/// [`super::columns::ColumnBuilder::push_n`]); `column` and `row` name it
+/// in the error.
+fn scalar(kind: ColumnKind, v: &ParamValue, column: &str, row: usize) -> Result<Scalar> {
+    Ok(match (kind, v) {
+        (ColumnKind::Str, ParamValue::Str(s)) => {
+            Scalar::Bytes(ByteArray::from(s.as_bytes().to_vec()))
+        }
+        (ColumnKind::Int, ParamValue::Int(i)) => Scalar::Int(*i),
+        (ColumnKind::Float, ParamValue::Int(i)) => Scalar::Float(*i as f64),
+        (ColumnKind::Float, ParamValue::Float(x)) => Scalar::Float(*x),
+        (ColumnKind::Bool, ParamValue::Bool(b)) => Scalar::Bool(*b),
+        (kind, v) => return Err(kind_mismatch(kind, v, column, row)),
+    })
+}
+
+/// The next column of row group `rg` (the schema has one for every column
+/// written, so running out is a bug, reported as an error).
+fn next_column<'a>(
+    rg: &'a mut SerializedRowGroupWriter<'_, Vec<u8>>,
+) -> Result<SerializedColumnWriter<'a>> {
+    rg.next_column()?.ok_or_else(|| OutputError::Table {
+        path: std::path::PathBuf::from(super::TIMESERIES_TABLE),
+        message: "more columns written than the schema has".to_string(),
+    })
+}
+
+/// Writes `values` to the column writer `col` as Parquet type `T`.
+fn write<T: ParquetType>(col: &mut SerializedColumnWriter<'_>, values: &[T::T]) -> Result<()> {
+    col.typed::<T>().write_batch(values, None, None)?;
+    Ok(())
+}
+
+/// The time series of `cells` (every recorded step; see
+/// [`super::timeseries_schema`] for the columns) as one Parquet file under
+/// `props` (which gain the encoded Arrow schema). Column kinds are `kinds`,
+/// one per axis of `axes`. Returns the file and its rows.
+pub(crate) fn encode_timeseries(
+    axes: &AxisColumns,
+    kinds: &[ColumnKind],
+    cells: &[(CellId, &[ParamValue], &StepColumns)],
+    mut props: WriterProperties,
+) -> Result<(Vec<u8>, usize)> {
+    let stored = axes.stored();
+    // Everything checked before anything is written.
+    let mut ids = Vec::with_capacity(cells.len());
+    // Per stored axis, each cell's value.
+    let mut scalars: Vec<Vec<Scalar>> = vec![Vec::with_capacity(cells.len()); stored.len()];
+    for (ci, (id, params, steps)) in cells.iter().enumerate() {
+        check_width(ci, axes.names.len(), params.len())?;
+        if steps.steps_seen() > u32::MAX as u64 + 1 {
+            return Err(OutputError::Overflow {
+                what: "steps of one trip",
+                value: steps.steps_seen(),
+            });
+        }
+        ids.push(ByteArray::from(id.to_string().into_bytes()));
+        for (values, &i) in scalars.iter_mut().zip(&stored) {
+            values.push(scalar(kinds[i], &params[i], &axes.names[i], ci)?);
+        }
+    }
+    let schema = timeseries_schema(axes, kinds);
+    add_encoded_arrow_schema_to_metadata(&schema, &mut props);
+    let descr = ArrowSchemaConverter::new()
+        .with_coerce_types(props.coerce_types())
+        .convert(&schema)?;
+    let mut w = SerializedFileWriter::new(Vec::new(), descr.root_schema_ptr(), Arc::new(props))?;
+
+    // Each cell's rows in the file, and the row groups.
+    let mut starts = Vec::with_capacity(cells.len() + 1);
+    let mut rows = 0;
+    for c in cells {
+        starts.push(rows);
+        rows += c.2.len();
+    }
+    starts.push(rows);
+    let mut group = 0;
+    while group < rows {
+        let end = (group + ROW_GROUP_ROWS).min(rows);
+        // The part of each cell within [group, end).
+        let parts: Vec<(usize, Range<usize>)> = (0..cells.len())
+            .filter_map(|ci| {
+                let (a, b) = (starts[ci].max(group), starts[ci + 1].min(end));
+                (a < b).then(|| (ci, a - starts[ci]..b - starts[ci]))
+            })
+            .collect();
+        let mut rg = w.next_row_group()?;
+        // cell_id, then the stored axes: one value per cell, repeated.
+        let mut col = next_column(&mut rg)?;
+        for (ci, r) in &parts {
+            write::<ByteArrayType>(&mut col, &vec![ids[*ci].clone(); r.len()])?;
+        }
+        col.close()?;
+        for values in &scalars {
+            let mut col = next_column(&mut rg)?;
+            for (ci, r) in &parts {
+                let n = r.len();
+                match &values[*ci] {
+                    Scalar::Bytes(b) => write::<ByteArrayType>(&mut col, &vec![b.clone(); n])?,
+                    Scalar::Int(i) => write::<Int64Type>(&mut col, &vec![*i; n])?,
+                    Scalar::Float(x) => write::<DoubleType>(&mut col, &vec![*x; n])?,
+                    Scalar::Bool(b) => write::<BoolType>(&mut col, &vec![*b; n])?,
+                }
+            }
+            col.close()?;
+        }
+        // step (UInt32, stored as INT32 bits), time_s, the step columns.
+        let mut col = next_column(&mut rg)?;
+        for (ci, r) in &parts {
+            let s: Vec<i32> = cells[*ci].2.step()[r.clone()]
+                .iter()
+                .map(|&k| k as i32)
+                .collect();
+            write::<Int32Type>(&mut col, &s)?;
+        }
+        col.close()?;
+        let mut col = next_column(&mut rg)?;
+        for (ci, r) in &parts {
+            write::<DoubleType>(&mut col, &cells[*ci].2.time_s()[r.clone()])?;
+        }
+        col.close()?;
+        for c in 0..STEP_COLUMNS.len() {
+            let mut col = next_column(&mut rg)?;
+            for (ci, r) in &parts {
+                write::<FloatType>(&mut col, &cells[*ci].2.column(c)[r.clone()])?;
+            }
+            col.close()?;
+        }
+        rg.close()?;
+        group = end;
+    }
+    Ok((w.into_inner()?, rows))
+}
