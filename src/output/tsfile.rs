@@ -16,10 +16,13 @@ use super::columns::{check_width, kind_mismatch, AxisColumns, ColumnKind};
 use super::props::ROW_GROUP_ROWS;
 use super::{OutputError, Result};
 use crate::sweep::cell::{CellId, ParamValue};
+use arrow_array::types::Int32Type as ArrowInt32;
+use arrow_array::{ArrayRef, DictionaryArray, Int32Array, StringArray};
+use arrow_schema::Field;
+use parquet::arrow::arrow_writer::{compute_leaves, ArrowColumnWriter, ArrowRowGroupWriterFactory};
 use parquet::arrow::{add_encoded_arrow_schema_to_metadata, ArrowSchemaConverter};
 use parquet::data_type::{
-    BoolType, ByteArray, ByteArrayType, DataType as ParquetType, DoubleType, FloatType, Int32Type,
-    Int64Type,
+    BoolType, DataType as ParquetType, DoubleType, FloatType, Int32Type, Int64Type,
 };
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::{
@@ -31,7 +34,7 @@ use std::sync::Arc;
 /// One cell's value of a stored axis column, as Parquet stores it.
 #[derive(Clone)]
 enum Scalar {
-    Bytes(ByteArray),
+    Str(Arc<str>),
     Int(i64),
     Float(f64),
     Bool(bool),
@@ -42,9 +45,7 @@ enum Scalar {
 /// in the error.
 fn scalar(kind: ColumnKind, v: &ParamValue, column: &str, row: usize) -> Result<Scalar> {
     Ok(match (kind, v) {
-        (ColumnKind::Str, ParamValue::Str(s)) => {
-            Scalar::Bytes(ByteArray::from(s.as_bytes().to_vec()))
-        }
+        (ColumnKind::Str, ParamValue::Str(s)) => Scalar::Str(Arc::clone(s)),
         (ColumnKind::Int, ParamValue::Int(i)) => Scalar::Int(*i),
         (ColumnKind::Float, ParamValue::Int(i)) => Scalar::Float(*i as f64),
         (ColumnKind::Float, ParamValue::Float(x)) => Scalar::Float(*x),
@@ -62,6 +63,32 @@ fn next_column<'a>(
         path: std::path::PathBuf::from(super::TIMESERIES_TABLE),
         message: "more columns written than the schema has".to_string(),
     })
+}
+
+/// Writes a `Dictionary(Int32, Utf8)` column of one value per cell (`text`
+/// of its index) over `parts` with the Arrow column writer `aw` (this
+/// column's) into `rg`.
+fn write_strings<'t>(
+    aw: Option<ArrowColumnWriter>,
+    field: &Field,
+    parts: &[(usize, Range<usize>)],
+    text: impl Fn(usize) -> &'t str,
+    rg: &mut SerializedRowGroupWriter<'_, Vec<u8>>,
+) -> Result<()> {
+    let mut aw = aw.ok_or_else(|| OutputError::Table {
+        path: std::path::PathBuf::from(super::TIMESERIES_TABLE),
+        message: "more columns written than the schema has".to_string(),
+    })?;
+    for (ci, r) in parts {
+        let keys = Int32Array::from(vec![0; r.len()]);
+        let values: ArrayRef = Arc::new(StringArray::from(vec![text(*ci)]));
+        let array: ArrayRef = Arc::new(DictionaryArray::<ArrowInt32>::try_new(keys, values)?);
+        for leaf in compute_leaves(field, &array)? {
+            aw.write(&leaf)?;
+        }
+    }
+    aw.close()?.append_to_row_group(rg)?;
+    Ok(())
 }
 
 /// Writes `values` to the column writer `col` as Parquet type `T`.
@@ -93,7 +120,7 @@ pub(crate) fn encode_timeseries(
                 value: steps.steps_seen(),
             });
         }
-        ids.push(ByteArray::from(id.to_string().into_bytes()));
+        ids.push(id.to_string());
         for (values, &i) in scalars.iter_mut().zip(&stored) {
             values.push(scalar(kinds[i], &params[i], &axes.names[i], ci)?);
         }
@@ -104,6 +131,11 @@ pub(crate) fn encode_timeseries(
         .with_coerce_types(props.coerce_types())
         .convert(&schema)?;
     let mut w = SerializedFileWriter::new(Vec::new(), descr.root_schema_ptr(), Arc::new(props))?;
+    // The string columns (one value per cell) go through the Arrow column
+    // writers, whose dictionary cache hashes each cell's value once, not
+    // once a row.
+    let factory = ArrowRowGroupWriterFactory::try_new(&w, Arc::clone(&schema))?;
+    let fields = schema.fields();
 
     // Each cell's rows in the file, and the row groups.
     let mut starts = Vec::with_capacity(cells.len() + 1);
@@ -123,19 +155,28 @@ pub(crate) fn encode_timeseries(
                 (a < b).then(|| (ci, a - starts[ci]..b - starts[ci]))
             })
             .collect();
+        let mut arrow_writers = factory
+            .create_column_writers(w.flushed_row_groups().len())?
+            .into_iter();
         let mut rg = w.next_row_group()?;
         // cell_id, then the stored axes: one value per cell, repeated.
-        let mut col = next_column(&mut rg)?;
-        for (ci, r) in &parts {
-            write::<ByteArrayType>(&mut col, &vec![ids[*ci].clone(); r.len()])?;
-        }
-        col.close()?;
-        for values in &scalars {
+        let aw = arrow_writers.next();
+        write_strings(aw, &fields[0], &parts, |ci| &ids[ci], &mut rg)?;
+        for (a, values) in scalars.iter().enumerate() {
+            let aw = arrow_writers.next();
+            if let Some(Scalar::Str(_)) = values.first() {
+                let text = |ci: usize| match &values[ci] {
+                    Scalar::Str(t) => &**t,
+                    _ => "",
+                };
+                write_strings(aw, &fields[1 + a], &parts, text, &mut rg)?;
+                continue;
+            }
             let mut col = next_column(&mut rg)?;
             for (ci, r) in &parts {
                 let n = r.len();
                 match &values[*ci] {
-                    Scalar::Bytes(b) => write::<ByteArrayType>(&mut col, &vec![b.clone(); n])?,
+                    Scalar::Str(_) => unreachable!("a string column is written above"),
                     Scalar::Int(i) => write::<Int64Type>(&mut col, &vec![*i; n])?,
                     Scalar::Float(x) => write::<DoubleType>(&mut col, &vec![*x; n])?,
                     Scalar::Bool(b) => write::<BoolType>(&mut col, &vec![*b; n])?,
