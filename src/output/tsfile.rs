@@ -6,9 +6,12 @@
 //! Arrow readers get the dictionary and unsigned types back), values,
 //! encodings, statistics and row groups of [`ROW_GROUP_ROWS`] — but written
 //! from the recorded columns directly: no batch to copy every cell into,
-//! and none of the per-value index the Arrow writer builds and gathers
-//! through for columns without nulls. On the recorded `f32` columns that is
-//! about 30 % less encoding time (BENCHMARKS.md). Page boundaries may fall
+//! and, for the numeric columns (plain column writers), none of the
+//! per-value index the Arrow writer builds and gathers through for columns
+//! without nulls: on the `f32` columns about 30 % less encoding time
+//! (BENCHMARKS.md). The string columns, one value per cell, go through the
+//! Arrow column writers, whose dictionary cache hashes each cell's value
+//! once (the plain writer would hash every row). Page boundaries may fall
 //! elsewhere, so the bytes differ from the Arrow writer's.
 
 use super::batch::{timeseries_schema, StepColumns, STEP_COLUMNS};
