@@ -343,7 +343,7 @@ impl ElevationProfile {
     ///
     /// The common case, a hilly grid within its first lap, is inlined into
     /// the caller (the step loop calls this for every drive evaluation on a
-    /// hilly route); the rest is [`ElevationProfile::elevation_any_m`].
+    /// hilly route); the rest goes out of line.
     #[inline(always)]
     pub fn elevation_m(&self, s_m: f64) -> f64 {
         if let Shape::Grid { h } = &self.shape {
