@@ -433,17 +433,17 @@ pub(crate) fn check_every(every_s: Option<f64>) -> Result<()> {
     }
 }
 
-/// Which of the recorded steps of one trip are kept at `every_s` (`None`: all).
-fn kept(steps: &StepColumns, every_s: Option<f64>) -> Option<Vec<usize>> {
-    every_s.map(|e| {
-        steps
-            .time_s()
-            .iter()
-            .enumerate()
-            .filter(|(_, &t)| keep_step(t, e))
-            .map(|(k, _)| k)
-            .collect()
-    })
+/// The cells' steps at `every_s` (copies; see [`StepColumns::decimated`]),
+/// none when `every_s` is `None`: where present, entry `i` stands for
+/// `cells[i]`'s steps.
+pub(crate) fn decimate_cells(
+    cells: &[(CellId, &[ParamValue], &StepColumns)],
+    every_s: Option<f64>,
+) -> Vec<StepColumns> {
+    match every_s {
+        Some(e) => cells.iter().map(|c| c.2.decimated(e)).collect(),
+        None => Vec::new(),
+    }
 }
 
 /// The time series of `cells` (see [`timeseries_schema`]), one row per cell
@@ -466,14 +466,9 @@ pub(crate) fn timeseries_batch_with(
     every_s: Option<f64>,
 ) -> Result<RecordBatch> {
     check_every(every_s)?;
-    // Kept steps per cell, found first so every column is allocated once.
-    let kept: Vec<Option<Vec<usize>>> = cells.iter().map(|c| kept(c.2, every_s)).collect();
-    let counts: Vec<usize> = cells
-        .iter()
-        .zip(&kept)
-        .map(|(c, k)| k.as_ref().map_or(c.2.len(), Vec::len))
-        .collect();
-    let rows: usize = counts.iter().sum();
+    let decimated = decimate_cells(cells, every_s);
+    let steps_of = |i: usize| decimated.get(i).unwrap_or(cells[i].2);
+    let rows: usize = (0..cells.len()).map(|i| steps_of(i).len()).sum();
 
     let mut ids: HashMap<CellId, i32> = HashMap::with_capacity(cells.len());
     let mut id_values: Vec<String> = Vec::with_capacity(cells.len());
@@ -487,9 +482,9 @@ pub(crate) fn timeseries_batch_with(
     let mut time: Vec<f64> = Vec::with_capacity(rows);
     let mut values: Vec<Vec<f32>> = (0..N_STEP).map(|_| Vec::with_capacity(rows)).collect();
 
-    for (ci, (((id, params, steps), &count), kept)) in
-        cells.iter().zip(&counts).zip(&kept).enumerate()
-    {
+    for (ci, (id, params, _)) in cells.iter().enumerate() {
+        let steps = steps_of(ci);
+        let count = steps.len();
         check_width(ci, axes.names.len(), params.len())?;
         let key = match ids.get(id) {
             Some(&k) => k,
@@ -513,22 +508,10 @@ pub(crate) fn timeseries_batch_with(
                 value: steps.steps_seen(),
             });
         }
-        match kept {
-            None => {
-                step.extend_from_slice(steps.step());
-                time.extend_from_slice(steps.time_s());
-                for (c, col) in values.iter_mut().enumerate() {
-                    col.extend_from_slice(steps.column(c));
-                }
-            }
-            Some(ks) => {
-                step.extend(ks.iter().map(|&k| steps.step()[k]));
-                time.extend(ks.iter().map(|&k| steps.time_s()[k]));
-                for (c, col) in values.iter_mut().enumerate() {
-                    let src = steps.column(c);
-                    col.extend(ks.iter().map(|&k| src[k]));
-                }
-            }
+        step.extend_from_slice(steps.step());
+        time.extend_from_slice(steps.time_s());
+        for (c, col) in values.iter_mut().enumerate() {
+            col.extend_from_slice(steps.column(c));
         }
     }
 

@@ -1,7 +1,9 @@
 //! File IO: atomic Parquet files, Hive-partitioned tables, cleanup after a
 //! crash, and reading a table back.
 
-use super::batch::{check_every, summary_batch_with, timeseries_schema, StepColumns, SummaryRow};
+use super::batch::{
+    check_every, decimate_cells, summary_batch_with, timeseries_schema, StepColumns, SummaryRow,
+};
 use super::columns::AxisColumns;
 use super::partition::{decode_partition_value, divide_by_partition, partition_path};
 use super::props::{summary_writer_properties, writer_properties_for, Compression};
@@ -272,10 +274,7 @@ pub fn encode_partitioned_timeseries(
     check_every(every_s)?;
     let kinds = axes.kinds_for(cells.iter().map(|c| c.1))?;
     let keys = partition_keys(axes, cells.iter().map(|c| c.1))?;
-    let decimated: Vec<StepColumns> = match every_s {
-        Some(e) => cells.iter().map(|c| c.2.decimated(e)).collect(),
-        None => Vec::new(),
-    };
+    let decimated = decimate_cells(cells, every_s);
     let mut files = Vec::new();
     for (values, idx) in divide_by_partition(&keys) {
         let part: Vec<(CellId, &[ParamValue], &StepColumns)> = idx
