@@ -710,17 +710,30 @@ impl<'a> Plant<'a> {
         } else {
             (0.0, 0.0)
         };
-        let [inv_w, inv_t, inv_p, inv_inv, inv_b] = self.inv_limits;
+        let [inv_w, _, _, inv_inv, inv_b] = self.inv_limits;
         match bound {
             Bound::Speed => (self.v.motor.max_speed_radps() - st.omega) * inv_w,
             // The envelope continued beyond the top speed (where the
             // motor's limit drops to zero torque): that is `Speed`'s part,
             // and a jump here would hide it from `binding`.
-            Bound::Torque => ((self.peak_torque_nm - torque) * inv_t)
-                .min((self.peak_power_w - torque * st.omega) * inv_p),
+            Bound::Torque => {
+                let (by_torque, by_power) = self.envelope_slacks(torque, st.omega);
+                by_torque.min(by_power)
+            }
             Bound::Inverter => (self.v.inverter.peak_power_w - p_dc) * inv_inv,
             Bound::Battery => (self.battery().max_discharge_w - (p_dc + lim.p_other)) * inv_b,
         }
+    }
+
+    /// The torque envelope's two relative slacks at `torque` and `omega`:
+    /// against the peak torque, and `T·ω` against the peak power.
+    #[inline(always)]
+    fn envelope_slacks(&self, torque: f64, omega: f64) -> (f64, f64) {
+        let [_, inv_t, inv_p, _, _] = self.inv_limits;
+        (
+            (self.peak_torque_nm - torque) * inv_t,
+            (self.peak_power_w - torque * omega) * inv_p,
+        )
     }
 
     /// The slope `d slack/d a` of [`Plant::slack`] under `bound` at the
@@ -746,8 +759,7 @@ impl<'a> Plant<'a> {
             Bound::Speed => -dw * inv_w,
             // The smaller of the two, as in `slack`.
             Bound::Torque => {
-                let by_torque = (self.peak_torque_nm - st.torque) * inv_t;
-                let by_power = (self.peak_power_w - st.torque * st.omega) * inv_p;
+                let (by_torque, by_power) = self.envelope_slacks(st.torque, st.omega);
                 if by_torque <= by_power {
                     -d_torque * inv_t
                 } else {
@@ -1851,8 +1863,7 @@ mod tests {
                         let fd = (p.slack(&drive(a_dem + h), &lim, b)
                             - p.slack(&drive(a_dem - h), &lim, b))
                             / (2.0 * h);
-                        let by_torque = (p.peak_torque_nm - st.torque) / p.peak_torque_nm;
-                        let by_power = (p.peak_power_w - st.torque * st.omega) / p.peak_power_w;
+                        let (by_torque, by_power) = p.envelope_slacks(st.torque, st.omega);
                         if b == Bound::Torque && (by_torque - by_power).abs() < 1e-4 {
                             continue; // (the kink of the envelope)
                         }
