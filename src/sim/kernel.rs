@@ -119,8 +119,27 @@ impl SeriesKey {
     }
 }
 
-/// A memoized series: its key, its steps, the route's sums.
-type SeriesEntry = (SeriesKey, Arc<[StepIn]>, RouteSums);
+/// A memoized series: its key, and its steps and the route's sums.
+type SeriesEntry = (SeriesKey, (Arc<[StepIn]>, RouteSums));
+
+/// The value of the first entry of `memo` that `hit` accepts, moved to the
+/// front; else the entry `build` makes, put in front (the memo keeping at
+/// most `cap`, the least recently used going first).
+fn memo_get<K, V: Clone>(
+    memo: &mut Vec<(K, V)>,
+    cap: usize,
+    hit: impl Fn(&K, &V) -> bool,
+    build: impl FnOnce() -> (K, V),
+) -> V {
+    let entry = match memo.iter().position(|(k, v)| hit(k, v)) {
+        Some(i) => memo.remove(i),
+        None => build(),
+    };
+    let value = entry.1.clone();
+    memo.insert(0, entry);
+    memo.truncate(cap);
+    value
+}
 
 thread_local! {
     /// The last few step series built on this thread. The cells of a sweep
@@ -154,28 +173,22 @@ impl Series {
             .then_some(0.5 * v.drag_coefficient * v.frontal_area_m2);
         let (drag_bits, altitude) = (drag.map(f64::to_bits), c.base_altitude_m.to_bits());
         let (steps, full) = SERIES.with(|memo| {
-            let mut memo = memo.borrow_mut();
-            if let Some(i) = memo
-                .iter()
-                .position(|(k, st, _)| k.matches(st, &accessories, drag_bits, altitude, route, n))
-            {
-                let hit = memo.remove(i);
-                let found = (Arc::clone(&hit.1), hit.2.clone());
-                memo.insert(0, hit);
-                return found;
-            }
-            let (steps, full) = Self::build(&accessories, drag, route, c);
-            let key = SeriesKey {
-                accessories: accessories.clone(),
-                drag: drag_bits,
-                altitude,
-                dt: route.dt_s.to_bits(),
-                target0: route.target_mps[0].to_bits(),
-                daylight: route.daylight[..n].to_vec(),
-            };
-            memo.insert(0, (key, Arc::clone(&steps), full.clone()));
-            memo.truncate(SERIES_MEMO);
-            (steps, full)
+            memo_get(
+                &mut memo.borrow_mut(),
+                SERIES_MEMO,
+                |k, (st, _)| k.matches(st, &accessories, drag_bits, altitude, route, n),
+                || {
+                    let key = SeriesKey {
+                        accessories: accessories.clone(),
+                        drag: drag_bits,
+                        altitude,
+                        dt: route.dt_s.to_bits(),
+                        target0: route.target_mps[0].to_bits(),
+                        daylight: route.daylight[..n].to_vec(),
+                    };
+                    (key, Self::build(&accessories, drag, route, c))
+                },
+            )
         });
         Self {
             accessories,
@@ -267,7 +280,7 @@ pub(super) struct TireSeries {
 
 /// Everything a [`TireSeries`] depends on, bit for bit: the tire, the
 /// surface, the start temperature, the step and the number of steps.
-#[derive(PartialEq, Eq)]
+#[derive(Clone, Copy, PartialEq, Eq)]
 struct TireKey([u64; 7], usize, bool);
 
 thread_local! {
@@ -301,17 +314,12 @@ impl TireSeries {
             c.warm_tires,
         );
         TIRES.with(|memo| {
-            let mut memo = memo.borrow_mut();
-            if let Some(i) = memo.iter().position(|(k, _)| *k == key) {
-                let hit = memo.remove(i);
-                let series = Arc::clone(&hit.1);
-                memo.insert(0, hit);
-                return series;
-            }
-            let series = Arc::new(Self::new(v, route, c, start));
-            memo.insert(0, (key, Arc::clone(&series)));
-            memo.truncate(TIRE_MEMO);
-            series
+            memo_get(
+                &mut memo.borrow_mut(),
+                TIRE_MEMO,
+                |k, _| *k == key,
+                || (key, Arc::new(Self::new(v, route, c, start))),
+            )
         })
     }
 
