@@ -194,7 +194,7 @@ impl StepColumns {
     }
 
     /// Makes room for `steps` kept steps in all (not additional ones).
-    pub fn reserve(&mut self, steps: usize) {
+    fn reserve(&mut self, steps: usize) {
         if steps > self.cap {
             self.grow_to(steps);
         }

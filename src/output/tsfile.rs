@@ -57,15 +57,20 @@ fn scalar(kind: ColumnKind, v: &ParamValue, column: &str, row: usize) -> Result<
     })
 }
 
+/// Writing past the schema's last column: a bug, reported as an error.
+fn too_many_columns() -> OutputError {
+    OutputError::Table {
+        path: std::path::PathBuf::from(super::TIMESERIES_TABLE),
+        message: "more columns written than the schema has".to_string(),
+    }
+}
+
 /// The next column of row group `rg` (the schema has one for every column
 /// written, so running out is a bug, reported as an error).
 fn next_column<'a>(
     rg: &'a mut SerializedRowGroupWriter<'_, Vec<u8>>,
 ) -> Result<SerializedColumnWriter<'a>> {
-    rg.next_column()?.ok_or_else(|| OutputError::Table {
-        path: std::path::PathBuf::from(super::TIMESERIES_TABLE),
-        message: "more columns written than the schema has".to_string(),
-    })
+    rg.next_column()?.ok_or_else(too_many_columns)
 }
 
 /// Writes a `Dictionary(Int32, Utf8)` column of one value per cell (`text`
@@ -78,10 +83,7 @@ fn write_strings<'t>(
     text: impl Fn(usize) -> &'t str,
     rg: &mut SerializedRowGroupWriter<'_, Vec<u8>>,
 ) -> Result<()> {
-    let mut aw = aw.ok_or_else(|| OutputError::Table {
-        path: std::path::PathBuf::from(super::TIMESERIES_TABLE),
-        message: "more columns written than the schema has".to_string(),
-    })?;
+    let mut aw = aw.ok_or_else(too_many_columns)?;
     for (ci, r) in parts {
         let keys = Int32Array::from(vec![0; r.len()]);
         let values: ArrayRef = Arc::new(StringArray::from(vec![text(*ci)]));

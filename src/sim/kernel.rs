@@ -959,7 +959,7 @@ impl<'a> Plant<'a> {
             }
             let m = eval!(x);
             if m.feasible {
-                if m.p_wheel > 0.0 && gap(&m, bound) <= TRACE_MISS_MARGIN - TRACE_MISS_TARGET {
+                if m.p_wheel > 0.0 && gap(&m, bound) <= TRACE_MISS_STOP_GAP {
                     return Some((x, m, peak));
                 }
                 found_lo = Some((x, m));
@@ -1017,7 +1017,7 @@ impl<'a> Plant<'a> {
         let (mut slow, mut w_ref) = (0u8, hi - lo);
         let mut g_min = g0.abs().min(g1.abs());
         for _ in 0..TRACE_MISS_MAX_EVALS {
-            if hi - lo <= tol || m_lo <= TRACE_MISS_MARGIN - TRACE_MISS_TARGET {
+            if hi - lo <= tol || m_lo <= TRACE_MISS_STOP_GAP {
                 break;
             }
             let mid = 0.5 * (lo + hi);
@@ -1093,6 +1093,9 @@ const TRACE_MISS_MAX_EVALS: usize = 64;
 const TRACE_MISS_NEWTON_STEPS: usize = 6;
 /// The slack it aims at: the middle of the band below `TRACE_MISS_MARGIN`.
 const TRACE_MISS_TARGET: f64 = 0.5 * TRACE_MISS_MARGIN;
+/// The gap (slack − target) at which a feasible driving step ends the
+/// search: its slack is below `TRACE_MISS_MARGIN`.
+const TRACE_MISS_STOP_GAP: f64 = TRACE_MISS_MARGIN - TRACE_MISS_TARGET;
 
 /// Where a drive step starts: step `k`, speed `vel`, position `s_pos`,
 /// elevation `h0`, and `c_r` at the step's tire temperature.
@@ -1734,9 +1737,9 @@ mod tests {
     use crate::sim::config::{TerrainKind, TripConfig};
     use std::path::Path;
 
-    /// The series' per-step inputs, bit for bit.
-    fn step_bits(s: &Series) -> Vec<[u64; 4]> {
-        s.steps
+    /// Per-step inputs, bit for bit.
+    fn step_bits(steps: &[StepIn]) -> Vec<[u64; 4]> {
+        steps
             .iter()
             .map(|i| [i.amb, i.aux_w, i.target, i.drag_k].map(f64::to_bits))
             .collect()
@@ -1766,11 +1769,8 @@ mod tests {
         // A hit: the same steps, shared; equal to building them again.
         assert!(Arc::ptr_eq(&a.steps, &b.steps));
         let (built, full) = fresh();
-        let built_bits: Vec<[u64; 4]> = built
-            .iter()
-            .map(|i| [i.amb, i.aux_w, i.target, i.drag_k].map(f64::to_bits))
-            .collect();
-        assert_eq!(step_bits(&b), built_bits);
+        let built_bits = step_bits(&built);
+        assert_eq!(step_bits(&b.steps), built_bits);
         // The drag factor is ½·c_w·A·ρ(altitude, ambient), bit for bit.
         let h = 0.5 * v.drag_coefficient * v.frontal_area_m2;
         for (st, &amb) in b.steps.iter().zip(&route.ambient_c).step_by(97) {
@@ -1784,13 +1784,13 @@ mod tests {
         // misses the entry just used for the route as it is.
         let misses = |other: &Series, what: &str| {
             let base = Series::new(v, route, c);
-            assert_eq!(step_bits(&base), built_bits);
+            assert_eq!(step_bits(&base.steps), built_bits);
             assert!(!Arc::ptr_eq(&other.steps, &base.steps), "{what}");
         };
         let mut r = route.clone();
         r.ambient_c[100] = f64::from_bits(r.ambient_c[100].to_bits() + 1);
         let m = Series::new(v, &r, c);
-        assert_ne!(step_bits(&m)[100], built_bits[100]);
+        assert_ne!(step_bits(&m.steps)[100], built_bits[100]);
         misses(&m, "ambient");
         let mut r = route.clone();
         r.daylight[2000] = !r.daylight[2000];
@@ -1804,7 +1804,7 @@ mod tests {
         let mut w = v.clone();
         w.frontal_area_m2 *= 1.01;
         let d = Series::new(&w, route, c);
-        assert_ne!(step_bits(&d)[0][3], built_bits[0][3]);
+        assert_ne!(step_bits(&d.steps)[0][3], built_bits[0][3]);
         misses(&d, "drag");
         let mut c2 = c.clone();
         c2.base_altitude_m += 1.0;
