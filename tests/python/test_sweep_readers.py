@@ -53,6 +53,20 @@ def close(a: float, b: float, scale: float) -> bool:
     return diff <= 1e-9 * max(abs(a), abs(b)) or diff <= 1e-12 * scale
 
 
+def agree(r, d, p, scale: float) -> bool:
+    # Columns of other drives are null in the summary (an FCEV field of a BEV
+    # cell): DuckDB's SQL sum of no values is NULL, arrow-rs and Polars sum the
+    # non-null values to 0. NaN step columns (an FCEV column of a BEV step) sum
+    # to NaN, which the Rust JSON writes as null.
+    def nan(x):
+        return x is None or x != x
+    if d is None:
+        return r == 0 and p == 0
+    if nan(r) or nan(d) or nan(p):
+        return nan(r) and nan(d) and nan(p)
+    return close(r, d, scale) and close(r, p, scale)
+
+
 def check_table(binary: str, sweep_dir: Path, table: str) -> int:
     table_dir = sweep_dir / table
     glob = (table_dir / "**" / "*.parquet").as_posix()
@@ -91,7 +105,7 @@ def check_table(binary: str, sweep_dir: Path, table: str) -> int:
     for c in numeric:
         scale = pl_row[f"__abs_{c}"]
         r, d, p = rust["sums"][c], duck_sums[c], pl_row[c]
-        if not (close(r, d, scale) and close(r, p, scale)):
+        if not agree(r, d, p, scale):
             bad.append(f"{c}: rust {r!r}, duckdb {d!r}, polars {p!r}")
     assert not bad, f"{table}: sums differ:\n  " + "\n  ".join(bad)
     print(f"{table}: {rust['rows']} rows, {len(numeric)} numeric column sums agree "
