@@ -5,6 +5,7 @@ mod classes_cli;
 mod common;
 mod curves_cli;
 mod faults_cli;
+mod fcev_cli;
 mod fleet_cli;
 mod fuzz_inputs;
 mod ghg_cli;

@@ -284,6 +284,8 @@ pub fn preset_text_for(name: &str, drive: DriveKind) -> Option<&'static str> {
         ("small_truck", DriveKind::Fcev) => {
             Some(include_str!("../../vehicles/small_truck_fcev.toml"))
         }
+        ("big_car", DriveKind::Fcev) => Some(include_str!("../../vehicles/big_car_fcev.toml")),
+        ("big_truck", DriveKind::Fcev) => Some(include_str!("../../vehicles/big_truck_fcev.toml")),
         _ => None,
     }
 }

@@ -13,6 +13,8 @@ mod emissions;
 pub mod record;
 pub mod summary;
 
+#[cfg(test)]
+mod closure_tests;
 mod kernel;
 mod report;
 
@@ -554,10 +556,7 @@ mod tests {
             let f = s.fcev.unwrap();
             // Over 3 × WLTC the buffer ends within ±0.05 of its target 0.6.
             assert!((f.buffer_soc_end - 0.6).abs() <= 0.05, "{vehicle}: {f:?}");
-            // carrier = traction + loads + idle (the §12 attribution closes):
-            // traction (net of the credit) + accessories + heating = carrier − idle.
-            let carrier = s.tank_to_wheel_mj_per_km;
-            assert!(carrier > 0.0);
+            // (carrier = traction + loads + idle: closure_tests.)
             // Corrected hydrogen per km moves < 1 % with the start SoC.
             let per_km: Vec<f64> = [0.5, 0.6, 0.7]
                 .iter()
@@ -576,7 +575,13 @@ mod tests {
 
     #[test]
     fn fcev_masses_of_model_13_3() {
-        for (vehicle, total) in [("small_car", 1521.5), ("small_truck", 4677.3)] {
+        // Totals of the MODEL.md §13.3 class table.
+        for (vehicle, total) in [
+            ("small_car", 1521.5),
+            ("big_car", 1855.0),
+            ("small_truck", 4677.3),
+            ("big_truck", 24_208.0),
+        ] {
             let (t, dir) = config::vehicle_toml_for(
                 vehicle,
                 Some(crate::model::vehicle::DriveKind::Fcev),

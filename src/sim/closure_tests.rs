@@ -1,0 +1,138 @@
+//! Energy balances of every drive over whole trips (issue 10): the §12
+//! attribution closes on the carrier energy, the carrier energy is what the
+//! stores gave, and the FCEV's bus and hydrogen balance hold at every step.
+
+use super::config::{TerrainKind, TripConfig};
+use super::kernel::{self, Lane, Plant, Series};
+use super::record::{NoRecord, StepRecord};
+use super::report::Summarize;
+use super::{bev, simulate_with, Conditions, Heat, Route};
+use crate::climate::Season;
+use crate::model::drive::Drive;
+use crate::model::fcev::FcevDrive;
+use crate::model::vehicle::{DriveKind, DriveParams, Vehicle};
+use std::path::Path;
+
+/// Relative closure demanded of every balance.
+const TOL: f64 = 1e-9;
+
+fn resolve(vehicle: &str, drive: DriveKind, season: Season, hilly: bool) -> TripConfig {
+    TripConfig {
+        vehicle: vehicle.into(),
+        drive: Some(drive),
+        season,
+        terrain: if hilly {
+            TerrainKind::Hilly
+        } else {
+            TerrainKind::Flat
+        },
+        ..TripConfig::default()
+    }
+}
+
+/// `carrier = traction + loads + idle` over the whole trip, and `carrier =
+/// battery draw + hydrogen·LHV`, for the lane of `heat`.
+fn closes<D: Drive + Summarize>(v: &Vehicle, route: &Route, c: &Conditions, d: D, heat: Heat) {
+    let plant = Plant::new(v, route, c, d);
+    let series = Series::new(v, route, c);
+    let mut lane: Lane<D::State> = Lane::new(&plant, heat);
+    kernel::run_alone(&plant, &series, &mut lane, &mut NoRecord);
+    let a = &lane.acc;
+    let traction = a.trac_air + a.trac_roll + a.trac_grade + a.trac_inertia - a.recuperated;
+    let split = traction + a.aux_stored + a.heat_stored + a.idle;
+    let scale = a.carrier.abs().max(a.trac_air);
+    assert!(a.carrier > 0.0 && lane.steps > 1000, "{}", v.name);
+    assert!(
+        (split - a.carrier).abs() <= TOL * scale,
+        "{} {heat:?}: traction + loads + idle = {split} J, carrier {} J",
+        v.name,
+        a.carrier
+    );
+    let lhv = match &v.drive {
+        DriveParams::Fcev(fc) => fc.lhv_jpkg,
+        DriveParams::Bev => 0.0,
+    };
+    let stores = a.dis_stored - a.into_battery + a.h2_kg * lhv;
+    assert!(
+        (stores - a.carrier).abs() <= TOL * scale,
+        "{} {heat:?}: stores gave {stores} J, carrier {} J",
+        v.name,
+        a.carrier
+    );
+}
+
+#[test]
+fn attribution_closes_on_the_carrier_for_every_drive() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for vehicle in ["small_car", "big_car", "small_truck", "big_truck"] {
+        for (season, hilly) in [(Season::Winter, true), (Season::Summer, false)] {
+            for drive in [DriveKind::Bev, DriveKind::Fcev] {
+                let t = resolve(vehicle, drive, season, hilly)
+                    .resolve(dir, None)
+                    .unwrap();
+                let (v, r, c) = (&*t.vehicle, &*t.route, &t.conditions);
+                match &v.drive {
+                    DriveParams::Bev => {
+                        for heat in [Heat::None, Heat::EnRoute, Heat::Preheat(5.0)] {
+                            closes(v, r, c, bev(v, r, c), heat);
+                        }
+                    }
+                    DriveParams::Fcev(fc) => {
+                        let d = FcevDrive::new(v, fc, r.dt_s, false);
+                        closes(v, r, c, d, Heat::None);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn fcev_bus_and_hydrogen_balance_every_step() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for vehicle in ["small_car", "small_truck", "big_truck"] {
+        let t = resolve(vehicle, DriveKind::Fcev, Season::Winter, true)
+            .resolve(dir, None)
+            .unwrap();
+        let (v, r, c) = (&*t.vehicle, &*t.route, &t.conditions);
+        let DriveParams::Fcev(fc) = &v.drive else {
+            panic!("{vehicle}: not an FCEV")
+        };
+        let plant = Plant::new(v, r, c, FcevDrive::new(v, fc, r.dt_s, false));
+        let mut recs: Vec<StepRecord> = Vec::new();
+        simulate_with(&plant, &Series::new(v, r, c), Heat::None, &mut recs);
+        let (mut running, mut idle) = (0, 0);
+        for (k, s) in recs.iter().enumerate() {
+            // Bus: traction + accessories + heater = DC/DC · FC + buffer.
+            let demand = s.drive_dc_w + s.accessory_w + s.heater_w;
+            let supply = fc.dcdc_efficiency * s.fc_power_w + s.battery_w;
+            let scale = demand.abs().max(supply.abs()).max(1.0);
+            assert!(
+                (demand - supply).abs() <= TOL * scale,
+                "{vehicle} step {k}: bus {demand} W demanded, {supply} W supplied"
+            );
+            // Hydrogen: H₂ power = FC output / efficiency where it runs,
+            // the idle flow where it does not; the output in {0} ∪ [x_min·P_r, P_r].
+            let h2_w = s.h2_flow_kgps * fc.lhv_jpkg;
+            if s.fc_power_w > 0.0 {
+                running += 1;
+                let want = s.fc_power_w / s.fc_efficiency;
+                assert!((h2_w - want).abs() <= TOL * want, "{vehicle} step {k}");
+                assert!(
+                    s.fc_power_w >= fc.min_load_frac * fc.rated_w * (1.0 - TOL)
+                        && s.fc_power_w <= fc.rated_w * (1.0 + TOL),
+                    "{vehicle} step {k}: P_fc {} W",
+                    s.fc_power_w
+                );
+            } else {
+                idle += 1;
+                let want = fc.idle_kgps * fc.lhv_jpkg;
+                assert!((h2_w - want).abs() <= TOL * want, "{vehicle} step {k}");
+            }
+        }
+        assert!(
+            running > 100 && idle > 10,
+            "{vehicle}: {running} on, {idle} idle"
+        );
+    }
+}
