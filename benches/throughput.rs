@@ -10,6 +10,7 @@ use divan::counter::{BytesCount, ItemsCount};
 use divan::Bencher;
 use evsweep::climate::Season;
 use evsweep::cycles::Driver;
+use evsweep::model::vehicle::DriveKind;
 use evsweep::output::{encode_partitioned_timeseries, AxisColumns, Compression, StepColumns};
 use evsweep::run::{run, RunOptions};
 use evsweep::sim::config::{ResolvedTrip, TerrainKind, TripConfig};
@@ -66,6 +67,25 @@ fn one_step<const TRUCK: bool>(bencher: Bencher) {
 #[divan::bench(args = DRIVERS, consts = [false, true])]
 fn trip_fixed_heating<const TRUCK: bool>(bencher: Bencher, driver: Driver) {
     let t = trip(vehicle(TRUCK), driver, HeatingStrategy::Preheat);
+    bencher
+        .counter(ItemsCount::new(t.route.steps()))
+        .bench(|| run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord));
+}
+
+/// One trip of the fuel-cell drive (MODEL.md §13.3; its heating `none`):
+/// winter, flat, the same cycles as the BEV trips above, for the
+/// FCEV-to-BEV cost per vehicle-second (goal: within 1.5×).
+#[divan::bench(args = DRIVERS, consts = [false, true])]
+fn trip_fcev<const TRUCK: bool>(bencher: Bencher, driver: Driver) {
+    let c = TripConfig {
+        vehicle: vehicle(TRUCK).into(),
+        drive: Some(DriveKind::Fcev),
+        driver,
+        season: Season::Winter,
+        terrain: TerrainKind::Flat,
+        ..TripConfig::default()
+    };
+    let t = c.resolve(root(), None).expect("bench trip resolves");
     bencher
         .counter(ItemsCount::new(t.route.steps()))
         .bench(|| run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord));
