@@ -31,6 +31,9 @@ pub(in crate::sim) struct Road<'a> {
     drag_const: Option<f64>,
     /// ρ where it is constant, kg/m³.
     rho_flat: Option<f64>,
+    /// ρ where the trace-miss search starts its bracket: the flat route's,
+    /// else the base altitude's at 15 °C (ISA), kg/m³ (no default figure).
+    rho_coast: f64,
     /// Base altitude, m.
     base_alt: f64,
     /// Air density near the base altitude.
@@ -80,6 +83,8 @@ impl<'a> Road<'a> {
             half_cda,
             drag_const: rho_flat.map(|r| half_cda * r),
             rho_flat,
+            rho_coast: rho_flat
+                .unwrap_or_else(|| air_density_kgpm3(c.base_altitude_m, 15.0, false)),
             base_alt: c.base_altitude_m,
             density: DensityNear::new(c.base_altitude_m),
             wind: c.head_wind_mps,
@@ -167,14 +172,14 @@ impl<'a> Road<'a> {
     }
 
     /// The acceleration of coasting from `vel` (drag at ρ of a flat route
-    /// or 1.2 kg/m³, rolling on a level road, gravity at `sin_a`): where a
-    /// trace-miss search starts its bracket.
+    /// or of the base altitude, rolling on a level road, gravity at
+    /// `sin_a`): where a trace-miss search starts its bracket.
     #[inline(always)]
     pub(in crate::sim) fn coast_accel(&self, vel: f64, c_r: f64, sin_a: f64) -> f64 {
         let resist = drag_force_n(
             self.cd,
             self.area,
-            self.rho_flat.unwrap_or(1.2),
+            self.rho_coast,
             vel,
             self.wind,
         ) + rolling_force_n(c_r, self.m, 1.0);
