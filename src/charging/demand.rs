@@ -222,6 +222,20 @@ pub struct DemandSummary {
     pub batch_peak_mw: f64,
     /// Standard error of the peak from the batches, MW.
     pub peak_se_mw: f64,
+    /// The season-based projection's grid energy of the same class (or
+    /// fleet), TWh/a (§15.5; `None` where the fleet file cannot be
+    /// projected).
+    pub season_based_twh_per_year: Option<f64>,
+    /// `twh_per_year` / `season_based_twh_per_year`.
+    pub ratio_to_season_based: Option<f64>,
+}
+
+impl DemandSummary {
+    /// Sets the season-based energy of the same class and the ratio to it.
+    pub fn set_season_based(&mut self, twh: f64) {
+        self.season_based_twh_per_year = Some(twh);
+        self.ratio_to_season_based = (twh > 0.0).then(|| self.twh_per_year / twh);
+    }
 }
 
 /// The summary of a demand (`total` MW per slot, `by_loc` per location).
@@ -269,6 +283,8 @@ pub fn summarize(
         coincidence: stats.map(ProfileStats::coincidence).unwrap_or_default(),
         batch_peak_mw: batch_peak,
         peak_se_mw: se,
+        season_based_twh_per_year: None,
+        ratio_to_season_based: None,
     }
 }
 

@@ -13,15 +13,20 @@
 //! [`mobility`] (survey tables and the day algorithm), [`trace`] (trip
 //! traces), [`charge`] (sessions and slots), [`year`] (a vehicle-year),
 //! [`smart`] (valley filling), [`demand`] (sums and figures), [`write`]
-//! (Parquet and JSON; the only module here that does IO besides [`run`]'s
-//! reading of the inputs).
+//! (Parquet and JSON), [`partial`] (the shards' intermediate results),
+//! [`shards`] (one shard's chunks on the sweep engine's manifest, resume
+//! and atomic writes) and `reduce` (the shards' parts to the fleet tables
+//! and the summary; `smart` is placed there, over the whole fleet).
 
 pub mod calendar;
 pub mod charge;
 pub mod demand;
 pub mod hourly;
 pub mod mobility;
+pub mod partial;
+mod reduce;
 mod run;
+pub mod shards;
 pub mod smart;
 pub mod spec;
 pub mod table;
@@ -29,7 +34,9 @@ pub mod trace;
 pub mod write;
 pub mod year;
 
+pub use reduce::check_shards;
 pub use run::{run, Options, Report, ScenarioSummary};
+pub use shards::ShardReport;
 
 use std::path::PathBuf;
 
@@ -67,6 +74,18 @@ pub enum ChargingError {
     /// Writing the output failed.
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),
+    /// The sweep engine's shard machinery refused or stopped the run
+    /// (another spec's output, nothing to resume, a lock, a signal).
+    #[error(transparent)]
+    Run(#[from] crate::run::RunError),
+    /// The output folder's shards cannot be merged (bad input).
+    #[error("{}: {message}", root.display())]
+    Shards {
+        /// The run's folder.
+        root: PathBuf,
+        /// What is missing or wrong.
+        message: String,
+    },
 }
 
 impl ChargingError {
@@ -82,9 +101,21 @@ impl ChargingError {
 
     /// Whether the error is bad input (exit 2) rather than a runtime failure.
     pub fn is_input_error(&self) -> bool {
-        matches!(
-            self,
-            Self::Input { .. } | Self::Read { .. } | Self::Model { .. }
-        )
+        match self {
+            Self::Input { .. } | Self::Read { .. } | Self::Model { .. } | Self::Shards { .. } => {
+                true
+            }
+            Self::Run(e) => e.is_input_error(),
+            Self::Output(_) => false,
+        }
+    }
+
+    /// The exit code: 2 bad input, 128 + signal when interrupted, else 1.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::Run(e) => e.exit_code(),
+            e if e.is_input_error() => 2,
+            _ => 1,
+        }
     }
 }

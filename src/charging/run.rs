@@ -1,34 +1,37 @@
 //! A charging run: reads and checks every input before anything is
-//! simulated, samples the vehicles, simulates their years on a rayon pool
-//! (results merged in the run's order, so the output is byte-identical at
-//! any thread count), places `smart` charging, and writes the tables.
+//! simulated, samples the vehicles, simulates this shard's vehicle-years
+//! chunk by chunk on a rayon pool ([`super::shards`]: the sweep engine's
+//! manifest, resume and atomic writes), and, unsharded or with `--merge`,
+//! reduces every shard's parts to the fleet tables and the summary
+//! ([`super::reduce`], where `smart` charging is placed).
 
 use super::calendar::{Timeline, SLOT_S};
-use super::charge::{SlotPiece, LOCATIONS};
-use super::demand::{summarize, vehicle_kw, ClassDemand, DemandSummary, ProfileStats, Sums};
+use super::demand::DemandSummary;
 use super::hourly::{Column, Hourly};
 use super::mobility::{MobilityTables, UserGroup, BUILTIN};
-use super::smart::{place_all, ToPlace};
+use super::reduce::{check_shards, reduce};
+use super::shards::{run_shard, ShardReport};
 use super::spec::{line_of, parse_group, ChargingSpec, FleetFile, Scenario, Strategy};
 use super::trace::Traces;
-use super::write::{self, VehicleRow};
-use super::year::{draw_vehicle, simulate_year, ClassYear, World, YearResult};
+use super::write;
+use super::year::{draw_vehicle, ClassYear, World};
 use super::ChargingError;
 use crate::climate::Climate;
+use crate::fleet::SeasonEnergy;
+use crate::output::spec_hash;
 use crate::rng::StableHasher;
+use crate::run::StopFlag;
 use crate::sim::config::{vehicle_from_table, vehicle_toml, TripConfig};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-/// Vehicles simulated between two merges (bounds the memory in flight).
-const CHUNK: usize = 64;
 /// `k_class` outside this range earns a warning (§15.3).
 const K_RANGE: (f64, f64) = (0.6, 1.6);
 
 /// Options of a run.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Options {
     /// Output root: the run writes `<out>/charging/<name>/`.
     pub out: PathBuf,
@@ -36,6 +39,32 @@ pub struct Options {
     pub threads: Option<usize>,
     /// Overrides the spec's `vehicles_per_class`.
     pub vehicles_per_class: Option<u64>,
+    /// This process runs shard `k` of `n` (`(0, 1)`: the whole run).
+    pub shard: (u64, u64),
+    /// Continue an interrupted run of the same spec and shard.
+    pub resume: bool,
+    /// Replace an existing output of a different spec.
+    pub force: bool,
+    /// Simulate nothing: reduce the complete shards in the output folder
+    /// to the fleet tables and the summary.
+    pub merge: bool,
+    /// Stop between chunks when this is set.
+    pub stop: Option<&'static StopFlag>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            out: PathBuf::from("output"),
+            threads: None,
+            vehicles_per_class: None,
+            shard: (0, 1),
+            resume: false,
+            force: false,
+            merge: false,
+            stop: None,
+        }
+    }
 }
 
 /// A scenario's axis values and the summaries of each class and the fleet.
@@ -46,16 +75,39 @@ pub type ScenarioSummary = (Vec<(String, String)>, Vec<DemandSummary>);
 pub struct Report {
     /// The output folder.
     pub root: PathBuf,
-    /// Vehicle-years simulated (vehicles × scenarios).
+    /// Vehicle-years of the whole run (vehicles × scenarios).
     pub vehicle_years: u64,
-    /// Wall-clock seconds of the simulation.
+    /// This shard's simulation: its vehicle-years, those simulated now
+    /// and the chunks repaired on resume (`None` for `--merge`).
+    pub shard: Option<ShardReport>,
+    /// Wall-clock seconds of this invocation.
     pub seconds: f64,
-    /// Per scenario: its axis values and the summaries of each class and the fleet.
+    /// Per scenario: its axis values and the summaries of each class and
+    /// the fleet (empty for a shard of several: `--merge` reduces them).
     pub scenarios: Vec<ScenarioSummary>,
     /// Warnings (e.g. `k_class` out of range).
     pub warnings: Vec<String>,
     /// `k_class` of each class.
     pub k_class: Vec<(String, f64)>,
+    /// The season-based projection's grid energy of each class and the
+    /// fleet (`evsweep fleet`'s computation over the same fleet file,
+    /// its cells simulated under this run's model variant).
+    pub season_based: Option<Vec<SeasonEnergy>>,
+    /// The model variant of the run (and of the season-based cells).
+    pub variant: crate::sim::Variant,
+}
+
+/// The season-based grid energy of the run's classes (§15.5): the fleet
+/// file projected as `evsweep fleet` projects it, its cells simulated
+/// through the library under the run's model variant, so that the ratio
+/// compares the methods (behaviour in a weather year against seasons and
+/// fixed cycles), not two vehicle models.
+fn season_based(inp: &Inputs) -> Result<Vec<SeasonEnergy>, String> {
+    let name = inp.fleet_path.display().to_string();
+    let fleet = crate::fleet::parse_fleet(&inp.fleet_text, &name).map_err(|e| e.to_string())?;
+    let dir = inp.fleet_path.parent().unwrap_or(Path::new("."));
+    crate::fleet::season_grid_energy(&fleet, &inp.spec.classes, inp.spec.variant, dir)
+        .map_err(|e| e.to_string())
 }
 
 fn read(path: &Path) -> Result<String, ChargingError> {
@@ -66,17 +118,25 @@ fn read(path: &Path) -> Result<String, ChargingError> {
 }
 
 /// The checked inputs of a run.
-struct Inputs {
-    spec: ChargingSpec,
-    scenarios: Vec<Scenario>,
-    world: World,
-    class_years: Vec<ClassYear>,
+pub(super) struct Inputs {
+    pub spec: ChargingSpec,
+    /// The spec's text, with the `--vehicles-per-class` override: the
+    /// manifests tell runs apart by its hash.
+    pub spec_text: String,
+    pub scenarios: Vec<Scenario>,
+    pub world: World,
+    pub class_years: Vec<ClassYear>,
     /// Per class-year: how many vehicles.
-    counts: Vec<u64>,
-    signal: Option<Vec<f64>>,
+    pub counts: Vec<u64>,
+    pub signal: Option<Vec<f64>>,
+    /// The fleet file (for the season-based comparison).
+    pub fleet_path: PathBuf,
+    pub fleet_text: String,
 }
 
-/// Runs the spec at `spec_path`.
+/// Runs the spec at `spec_path`: shard `opts.shard` of it and, when that
+/// is the whole run, the reduce step; with `opts.merge` only the reduce
+/// step over the complete shards in the output folder.
 pub fn run(spec_path: &Path, opts: &Options) -> Result<Report, ChargingError> {
     let inputs = prepare(spec_path, opts)?;
     let root = opts.out.join("charging").join(&inputs.spec.name);
@@ -89,32 +149,60 @@ pub fn run(spec_path: &Path, opts: &Options) -> Result<Report, ChargingError> {
         })?;
     let started = Instant::now();
     let (k_class, warnings) = pool.install(|| scale_factors(&inputs));
-    write::clear(&root)?;
-    let mut scenario_out = Vec::new();
-    let mut vehicle_years = 0;
-    for sc in &inputs.scenarios {
-        let (summaries, n) = pool.install(|| run_scenario(&inputs, sc, &k_class, &root))?;
-        vehicle_years += n;
-        scenario_out.push((sc.axis_values.clone(), summaries));
-    }
-    let seconds = started.elapsed().as_secs_f64();
+    let shard = if opts.merge {
+        check_shards(&root, &spec_hash(&inputs.spec_text))?;
+        None
+    } else {
+        if !opts.resume && crate::run::shard::manifest_names(&root)?.is_empty() {
+            // An output of a build before runs had manifests.
+            write::clear(&root)?;
+        }
+        Some(pool.install(|| run_shard(&inputs, &k_class, opts, &root))?)
+    };
+    let mut warnings = warnings;
+    let mut season = None;
+    let scenarios = if opts.merge || opts.shard.1 == 1 {
+        let mut s = pool.install(|| reduce(&inputs, &root))?;
+        match pool.install(|| season_based(&inputs)) {
+            Ok(e) => {
+                for (_, classes) in &mut s {
+                    for c in classes.iter_mut() {
+                        if let Some(x) = e.iter().find(|x| x.class == c.class) {
+                            c.set_season_based(x.grid_twh_per_year);
+                        }
+                    }
+                }
+                season = Some(e);
+            }
+            Err(e) => warnings.push(format!("no season-based comparison: {e}")),
+        }
+        s
+    } else {
+        Vec::new()
+    };
     let k_named: Vec<(String, f64)> = class_names(&inputs)
         .into_iter()
         .zip(k_class.iter().copied())
         .collect();
     let report = Report {
         root: root.clone(),
-        vehicle_years,
-        seconds,
-        scenarios: scenario_out,
+        vehicle_years: inputs.counts.iter().sum::<u64>() * inputs.scenarios.len() as u64,
+        shard,
+        seconds: started.elapsed().as_secs_f64(),
+        scenarios,
         warnings,
         k_class: k_named,
+        season_based: season,
+        variant: inputs.spec.variant,
     };
-    write::summary_json(&root, &inputs.spec, &report)?;
+    if !report.scenarios.is_empty() {
+        write::summary_json(&root, &inputs.spec, &report)?;
+    }
     Ok(report)
 }
 
-fn class_names(inp: &Inputs) -> Vec<String> {
+/// The classes of the run, in order.
+pub(super) fn class_names(inp: &Inputs) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
     for cy in &inp.class_years {
         if names.last() != Some(&cy.class) {
@@ -129,6 +217,7 @@ fn prepare(spec_path: &Path, opts: &Options) -> Result<Inputs, ChargingError> {
     let text = read(spec_path)?;
     let src = spec_path.display().to_string();
     let mut spec = ChargingSpec::parse(&text, &src)?;
+    let mut spec_text = text.clone();
     if let Some(n) = opts.vehicles_per_class {
         if n == 0 {
             return Err(ChargingError::input(
@@ -139,6 +228,7 @@ fn prepare(spec_path: &Path, opts: &Options) -> Result<Inputs, ChargingError> {
             ));
         }
         spec.vehicles_per_class = n;
+        spec_text.push_str(&format!("\n# evsweep charging --vehicles-per-class {n}\n"));
     }
     let dir = spec_path.parent().unwrap_or(Path::new("."));
     let scenarios = spec.scenarios(&text, &src)?;
@@ -315,11 +405,14 @@ fn prepare(spec_path: &Path, opts: &Options) -> Result<Inputs, ChargingError> {
     };
     Ok(Inputs {
         spec,
+        spec_text,
         scenarios,
         world,
         class_years,
         counts,
         signal,
+        fleet_path,
+        fleet_text,
     })
 }
 
@@ -455,7 +548,7 @@ fn scale_factors(inp: &Inputs) -> (Vec<f64>, Vec<String>) {
 }
 
 /// Seeded order of a vehicle among the `smart` placements.
-fn smart_order(seed: u64, class: &str, year: f64, index: u64) -> u64 {
+pub(super) fn smart_order(seed: u64, class: &str, year: f64, index: u64) -> u64 {
     let mut h = StableHasher::new();
     h.write_u64(seed);
     h.write_str("smart-order");
@@ -463,138 +556,6 @@ fn smart_order(seed: u64, class: &str, year: f64, index: u64) -> u64 {
     h.write_f64(year);
     h.write_u64(index);
     h.finish()
-}
-
-/// Simulates every vehicle of one scenario and writes its tables.
-fn run_scenario(
-    inp: &Inputs,
-    sc: &Scenario,
-    k_class: &[f64],
-    root: &Path,
-) -> Result<(Vec<DemandSummary>, u64), ChargingError> {
-    let w = &inp.world;
-    let slots = w.timeline.slots();
-    let classes = class_names(inp);
-    let mut sums: Vec<Sums> = inp.class_years.iter().map(|_| Sums::new(slots)).collect();
-    let mut stats: Vec<ProfileStats> = classes.iter().map(|_| ProfileStats::new(slots)).collect();
-    let mut rows: Vec<VehicleRow> = Vec::new();
-    let smart = sc.strategy == Strategy::Smart;
-    // For `smart`: each vehicle's fixed pieces and stays, placed after all are simulated.
-    let mut held: Vec<(usize, Vec<SlotPiece>, f64)> = Vec::new();
-    let mut to_place: Vec<ToPlace> = Vec::new();
-    let mut kw_buf = Vec::new();
-    let mut n_done = 0;
-    let mut chunk_no = 0;
-    for (cyi, cy) in inp.class_years.iter().enumerate() {
-        let n = inp.counts[cyi];
-        let k = k_class[cy.class_index];
-        let mut start = 0;
-        while start < n {
-            let end = (start + CHUNK as u64).min(n);
-            let results: Vec<(u64, YearResult, super::year::Draws)> = (start..end)
-                .into_par_iter()
-                .map(|i| {
-                    let d = draw_vehicle(w, cy, i);
-                    let r = simulate_year(w, cy, &d, sc, k);
-                    (i, r, d)
-                })
-                .collect();
-            let mut sessions = Vec::new();
-            for (i, r, d) in results {
-                sums[cyi].add(&r.pieces);
-                if smart {
-                    let vid = held.len();
-                    for f in &r.flexible {
-                        to_place.push(ToPlace {
-                            order: smart_order(w.seed, &cy.class, cy.technology_year, i),
-                            vehicle: vid,
-                            represents: cy.represents,
-                            stay: *f,
-                        });
-                    }
-                    held.push((cyi, r.pieces.clone(), r.totals.max_station_kw));
-                } else {
-                    vehicle_kw(&r.pieces, &mut kw_buf);
-                    stats[cy.class_index].add(&kw_buf, r.totals.max_station_kw, cy.represents);
-                }
-                sessions.push((i, r.sessions.clone()));
-                rows.push(VehicleRow::new(cy, &d, &r, k));
-                n_done += 1;
-            }
-            write::sessions(root, sc, cy, &sessions, chunk_no, &w.timeline)?;
-            chunk_no += 1;
-            start = end;
-        }
-    }
-    if smart {
-        // The level: the signal plus the fleet's inflexible demand (every class).
-        let signal = inp.signal.as_ref().expect("checked: smart has a signal");
-        let mut level = signal.clone();
-        for (cy, s) in inp.class_years.iter().zip(&sums) {
-            let d = ClassDemand::from_sums(&[(s, cy.represents)], slots);
-            for (a, b) in level.iter_mut().zip(d.total()) {
-                *a += b;
-            }
-        }
-        let placed = place_all(to_place, &mut level);
-        let mut per_vehicle: Vec<Vec<SlotPiece>> = vec![Vec::new(); held.len()];
-        for (v, p) in placed {
-            per_vehicle[v].push(p);
-        }
-        for ((cyi, fixed, station), extra) in held.iter().zip(per_vehicle) {
-            let cy = &inp.class_years[*cyi];
-            sums[*cyi].add(&extra);
-            let mut all = fixed.clone();
-            all.extend(extra);
-            all.sort_by_key(|p| p.slot);
-            vehicle_kw(&all, &mut kw_buf);
-            stats[cy.class_index].add(&kw_buf, *station, cy.represents);
-        }
-    }
-    write::vehicles(root, sc, &rows)?;
-    // Demand per class, and the fleet.
-    let mut summaries = Vec::new();
-    let mut fleet_total = vec![0.0; slots];
-    let mut fleet_loc = vec![vec![0.0; slots]; LOCATIONS.len()];
-    for (ci, name) in classes.iter().enumerate() {
-        let years: Vec<(&Sums, f64)> = inp
-            .class_years
-            .iter()
-            .zip(&sums)
-            .filter(|(cy, _)| cy.class_index == ci)
-            .map(|(cy, s)| (s, cy.represents))
-            .collect();
-        let d = ClassDemand::from_sums(&years, slots);
-        let total = d.total();
-        write::demand(root, sc, name, &d, inp.signal.as_deref(), &w.timeline)?;
-        summaries.push(summarize(
-            name,
-            &d.mw,
-            &total,
-            &w.timeline,
-            &w.weather,
-            inp.signal.as_deref(),
-            Some(&stats[ci]),
-        ));
-        for (a, b) in fleet_total.iter_mut().zip(&total) {
-            *a += b;
-        }
-        for (l, v) in fleet_loc.iter_mut().zip(&d.mw) {
-            for (a, b) in l.iter_mut().zip(v) {
-                *a += b;
-            }
-        }
-    }
-    summaries.push(summarize(
-        "fleet",
-        &fleet_loc,
-        &fleet_total,
-        &w.timeline,
-        &w.weather,
-        inp.signal.as_deref(),
-        None,
-    ));
-    Ok((summaries, n_done))
 }
 
 #[cfg(test)]

@@ -1,7 +1,11 @@
 //! The tables of a charging run (MODEL.md §15.5) as Hive-partitioned
-//! Parquet under `output/charging/<name>/`, each file written atomically
-//! through [`crate::output::write_parquet_atomic`], and `summary.json`.
-//! Partitions: `strategy=…` and the other scenario axes, then `class=…`.
+//! Parquet under `output/charging/<name>/`, encoded in memory here
+//! ([`EncodedFile`]s with paths relative to the run's folder) and written
+//! by the caller through the one atomic writer
+//! ([`crate::output::write_chunk_files`] for a chunk's parts,
+//! [`crate::output::write_encoded`] for the reduce step's tables), and
+//! `summary.json`. Partitions: `strategy=…` and the other scenario axes,
+//! then `class=…`.
 
 use super::calendar::{Timeline, SLOT_S};
 use super::charge::LOCATIONS;
@@ -11,7 +15,7 @@ use super::spec::{ChargingSpec, Scenario};
 use super::year::{ClassYear, Draws, Session, YearResult};
 use super::ChargingError;
 use crate::output::{
-    partition_path, write_parquet_atomic, writer_properties, Compression, OutputError,
+    encode_parquet, partition_path, writer_properties, Compression, EncodedFile, OutputError,
 };
 use crate::sweep::ParamValue;
 use arrow_array::{
@@ -23,11 +27,16 @@ use std::sync::Arc;
 
 /// The four tables of a run.
 pub const TABLES: [&str; 4] = ["vehicles", "sessions", "demand", "demand_hourly"];
+/// The shards' intermediate results the reduce step reads
+/// ([`super::partial`]).
+pub const PARTIALS: &str = "partials";
+/// The tables that hold a shard's part files, by chunk.
+pub const SHARD_TABLES: [&str; 3] = ["vehicles", "sessions", PARTIALS];
 
-/// Removes the tables of an earlier run of the same spec (only evsweep's
-/// own table folders and summary, nothing else in the folder).
+/// Removes the tables of an earlier run written before runs had a
+/// manifest (only evsweep's own table folders, nothing else in the folder).
 pub fn clear(root: &Path) -> Result<(), ChargingError> {
-    for t in TABLES {
+    for t in TABLES.iter().chain(&[PARTIALS]) {
         let p = root.join(t);
         if p.is_dir() {
             std::fs::remove_dir_all(&p).map_err(|source| OutputError::Io { path: p, source })?;
@@ -36,8 +45,8 @@ pub fn clear(root: &Path) -> Result<(), ChargingError> {
     Ok(())
 }
 
-/// The partition folder of a scenario (and class).
-fn dir(root: &Path, table: &str, sc: &Scenario, class: Option<&str>) -> PathBuf {
+/// The partition folder of a scenario (and class), relative to the run's folder.
+pub fn dir(table: &str, sc: &Scenario, class: Option<&str>) -> PathBuf {
     let mut keys: Vec<(String, ParamValue)> = vec![(
         "strategy".into(),
         ParamValue::Str(sc.strategy.name().into()),
@@ -54,11 +63,16 @@ fn dir(root: &Path, table: &str, sc: &Scenario, class: Option<&str>) -> PathBuf 
         keys.push(("class".into(), ParamValue::Str(c.into())));
     }
     let refs: Vec<(&str, &ParamValue)> = keys.iter().map(|(k, v)| (k.as_str(), v)).collect();
-    root.join(table).join(partition_path(&refs))
+    Path::new(table).join(partition_path(&refs))
 }
 
-fn f64s(v: impl IntoIterator<Item = f64>) -> ArrayRef {
+/// A column of f64.
+pub fn f64s(v: impl IntoIterator<Item = f64>) -> ArrayRef {
     Arc::new(Float64Array::from_iter_values(v))
+}
+/// A column of u64.
+pub fn u64s(v: impl IntoIterator<Item = u64>) -> ArrayRef {
+    Arc::new(UInt64Array::from_iter_values(v))
 }
 fn strs<'a>(v: impl IntoIterator<Item = &'a str>) -> ArrayRef {
     Arc::new(StringArray::from_iter_values(v))
@@ -79,7 +93,12 @@ fn local(v: impl IntoIterator<Item = i64>) -> ArrayRef {
     ))
 }
 
-fn write(dir: &Path, file: &str, fields: Vec<(&str, ArrayRef)>) -> Result<(), ChargingError> {
+/// Encodes the columns `fields` as the Parquet file `<dir>/<file>` (relative).
+pub fn encode(
+    dir: &Path,
+    file: &str,
+    fields: Vec<(&str, ArrayRef)>,
+) -> Result<EncodedFile, ChargingError> {
     let schema = Arc::new(Schema::new(
         fields
             .iter()
@@ -88,8 +107,11 @@ fn write(dir: &Path, file: &str, fields: Vec<(&str, ArrayRef)>) -> Result<(), Ch
     ));
     let batch = RecordBatch::try_new(schema, fields.into_iter().map(|f| f.1).collect())
         .map_err(OutputError::from)?;
-    write_parquet_atomic(dir, file, &batch, writer_properties(Compression::Zstd))?;
-    Ok(())
+    Ok(EncodedFile {
+        path: dir.join(file),
+        rows: batch.num_rows() as u64,
+        data: encode_parquet(&batch, writer_properties(Compression::Zstd))?,
+    })
 }
 
 /// One `vehicles/` row.
@@ -129,8 +151,12 @@ impl VehicleRow {
     }
 }
 
-/// Writes `vehicles/` of a scenario.
-pub fn vehicles(root: &Path, sc: &Scenario, rows: &[VehicleRow]) -> Result<(), ChargingError> {
+/// Encodes a chunk's `vehicles/` rows of a scenario as `file`.
+pub fn vehicles(
+    sc: &Scenario,
+    rows: &[VehicleRow],
+    file: &str,
+) -> Result<EncodedFile, ChargingError> {
     let g = |f: fn(&VehicleRow) -> f64| f64s(rows.iter().map(f));
     let loc = |i: usize| f64s(rows.iter().map(move |r| r.r.wall_kwh[i]));
     let mut fields: Vec<(&str, ArrayRef)> = vec![
@@ -210,68 +236,56 @@ pub fn vehicles(root: &Path, sc: &Scenario, rows: &[VehicleRow]) -> Result<(), C
         ),
         ("max_station_kw", g(|r| r.r.max_station_kw)),
     ]);
-    write(&dir(root, "vehicles", sc, None), "part-0.parquet", fields)
+    encode(&dir("vehicles", sc, None), file, fields)
 }
 
-/// Writes one chunk's `sessions/` of a class and scenario.
+/// Encodes one chunk's `sessions/` of a class and scenario as `file`
+/// (`None` without sessions): per vehicle its technology year, index and
+/// sessions, in the run's order.
 pub fn sessions(
-    root: &Path,
     sc: &Scenario,
-    cy: &ClassYear,
-    chunk: &[(u64, Vec<Session>)],
-    chunk_no: usize,
+    class: &str,
+    chunk: &[(&ClassYear, u64, &[Session])],
+    file: &str,
     tl: &Timeline,
-) -> Result<(), ChargingError> {
-    let rows: Vec<(u64, &Session)> = chunk
+) -> Result<Option<EncodedFile>, ChargingError> {
+    let rows: Vec<(f64, u64, &Session)> = chunk
         .iter()
-        .flat_map(|(i, s)| s.iter().map(move |x| (*i, x)))
+        .flat_map(|(cy, i, s)| s.iter().map(move |x| (cy.technology_year, *i, x)))
         .collect();
     if rows.is_empty() {
-        return Ok(());
+        return Ok(None);
     }
-    let t = |f: fn(&Session) -> f64| f64s(rows.iter().map(move |(_, s)| f(s)));
+    let t = |f: fn(&Session) -> f64| f64s(rows.iter().map(move |(_, _, s)| f(s)));
     let unix = |x: f64| tl.unix_s(x).round() as i64;
     let fields: Vec<(&str, ArrayRef)> = vec![
-        (
-            "technology_year",
-            f64s(rows.iter().map(|_| cy.technology_year)),
-        ),
-        (
-            "vehicle_index",
-            Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.0))),
-        ),
+        ("technology_year", f64s(rows.iter().map(|r| r.0))),
+        ("vehicle_index", u64s(rows.iter().map(|r| r.1))),
         (
             "location",
-            strs(rows.iter().map(|(_, s)| s.location.name())),
+            strs(rows.iter().map(|(_, _, s)| s.location.name())),
         ),
         ("station_kw", t(|s| s.station_kw)),
         (
             "plug_in_utc",
-            utc(rows.iter().map(|(_, s)| unix(s.plug_in_t))),
+            utc(rows.iter().map(|(_, _, s)| unix(s.plug_in_t))),
         ),
         (
             "plug_in_local",
             local(
                 rows.iter()
-                    .map(|(_, s)| local_epoch(tl) + tl.local_s(s.plug_in_t).round() as i64),
+                    .map(|(_, _, s)| local_epoch(tl) + tl.local_s(s.plug_in_t).round() as i64),
             ),
         ),
         (
             "plug_out_utc",
-            utc(rows.iter().map(|(_, s)| unix(s.plug_out_t))),
+            utc(rows.iter().map(|(_, _, s)| unix(s.plug_out_t))),
         ),
         ("soc_in", t(|s| s.soc_in)),
         ("soc_out", t(|s| s.soc_out)),
         ("wall_kwh", t(|s| s.wall_kwh)),
     ];
-    write(
-        &dir(root, "sessions", sc, Some(&cy.class)),
-        &format!(
-            "part-{:04}-{chunk_no:05}.parquet",
-            cy.technology_year as i64
-        ),
-        fields,
-    )
+    encode(&dir("sessions", sc, Some(class)), file, fields).map(Some)
 }
 
 /// Unix seconds of 1 January 00:00 as a naive local clock (for local timestamps).
@@ -279,16 +293,16 @@ fn local_epoch(tl: &Timeline) -> i64 {
     super::calendar::days_from_civil(tl.year, 1, 1) * 86_400
 }
 
-/// Writes `demand/` and `demand_hourly/` of a class and scenario.
+/// Encodes `demand/` and `demand_hourly/` of a class and scenario.
 pub fn demand(
-    root: &Path,
     sc: &Scenario,
     class: &str,
     d: &ClassDemand,
     signal: Option<&[f64]>,
     tl: &Timeline,
-) -> Result<(), ChargingError> {
+) -> Result<Vec<EncodedFile>, ChargingError> {
     let slots = tl.slots();
+    let mut out = Vec::new();
     for (table, step) in [("demand", 1usize), ("demand_hourly", 4usize)] {
         let n = slots / step;
         let mut cols: [Vec<f64>; 4] = Default::default();
@@ -319,9 +333,13 @@ pub fn demand(
         if signal.is_some() {
             fields.push(("signal_mw", f64s(sig)));
         }
-        write(&dir(root, table, sc, Some(class)), "part-0.parquet", fields)?;
+        out.push(encode(
+            &dir(table, sc, Some(class)),
+            "part-0.parquet",
+            fields,
+        )?);
     }
-    Ok(())
+    Ok(out)
 }
 
 /// Writes `summary.json`: the spec's name, the run's figures per scenario.
@@ -340,11 +358,15 @@ pub fn summary_json(root: &Path, spec: &ChargingSpec, r: &Report) -> Result<(), 
         "name": spec.name,
         "description": spec.description,
         "vehicle_years": r.vehicle_years,
-        "seconds": r.seconds,
         "k_class": r.k_class,
         "warnings": r.warnings,
         "nll_2030_split": { "home": 0.41, "workplace": 0.27, "public": 0.32 },
         "smart_assumes_perfect_foresight": true,
+        "season_based": r.season_based.as_ref().map(|e| serde_json::json!({
+            "what": "grid-side TWh/a of evsweep fleet's season-based projection of the same fleet file, its cells simulated under this run's variant",
+            "variant": r.variant.name(),
+            "classes": e,
+        })),
         "scenarios": scenarios,
     });
     let text = serde_json::to_string_pretty(&json).expect("plain JSON values serialize");

@@ -3,6 +3,7 @@
 
 use super::CliError;
 use crate::charging::{self, Options, Report};
+use crate::sweep::parse_shard;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -20,6 +21,20 @@ pub struct ChargingArgs {
     /// Sampled vehicles per class (overrides the spec's vehicles_per_class).
     #[arg(long)]
     vehicles_per_class: Option<u64>,
+    /// Run shard k of n (0 <= k < n): the vehicles v with v mod n = k;
+    /// then `--merge` once every shard is complete.
+    #[arg(long, default_value = "0/1")]
+    shard: String,
+    /// Finish an interrupted run of the same spec and shard.
+    #[arg(long)]
+    resume: bool,
+    /// Replace an existing output of a different spec.
+    #[arg(long)]
+    force: bool,
+    /// Simulate nothing: reduce the complete shards in the output folder to
+    /// the demand tables and the summary.
+    #[arg(long, conflicts_with_all = ["resume", "shard"])]
+    merge: bool,
     /// No summary table, only the output path.
     #[arg(long, short)]
     quiet: bool,
@@ -27,30 +42,57 @@ pub struct ChargingArgs {
 
 /// Runs `evsweep charging`.
 pub fn run(a: ChargingArgs) -> Result<(), CliError> {
+    let shard = parse_shard(&a.shard).map_err(CliError::input)?;
+    if a.threads == Some(0) {
+        return Err(CliError::input("--threads must be at least 1"));
+    }
     let opts = Options {
         out: a.out,
         threads: a.threads,
         vehicles_per_class: a.vehicles_per_class,
+        shard,
+        resume: a.resume,
+        force: a.force,
+        merge: a.merge,
+        stop: Some(&super::unix::STOP),
     };
-    let report = charging::run(&a.spec, &opts).map_err(|e| {
-        if e.is_input_error() {
-            CliError::input(e)
-        } else {
-            CliError::runtime(e)
-        }
+    let report = charging::run(&a.spec, &opts).map_err(|e| CliError {
+        code: e.exit_code(),
+        message: super::chain(&e),
     })?;
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    if !a.quiet {
+    if let Some(s) = &report.shard {
+        for r in &s.repaired {
+            eprintln!(
+                "evsweep: {}: {}; chunk {} was run again",
+                r.path.display(),
+                r.reason,
+                r.chunk
+            );
+        }
+    }
+    if !a.quiet && !report.scenarios.is_empty() {
         print!("{}", table(&report));
     }
-    println!(
-        "{} vehicle-years in {:.1} s into {}/ (vehicles, sessions, demand, demand_hourly, summary.json)",
-        report.vehicle_years,
-        report.seconds,
-        report.root.display()
-    );
+    match &report.shard {
+        Some(s) if report.scenarios.is_empty() => println!(
+            "shard {}/{}: {} vehicle-years ({} simulated now) in {:.1} s into {}/; once every shard is complete: evsweep charging SPEC --out … --merge",
+            shard.0,
+            shard.1,
+            s.cells,
+            s.simulated,
+            report.seconds,
+            report.root.display()
+        ),
+        _ => println!(
+            "{} vehicle-years in {:.1} s into {}/ (vehicles, sessions, demand, demand_hourly, summary.json)",
+            report.vehicle_years,
+            report.seconds,
+            report.root.display()
+        ),
+    }
     Ok(())
 }
 
@@ -73,7 +115,7 @@ fn table(r: &Report) -> String {
                 name.join(" ")
             }
         ));
-        s.push_str("class          TWh/a   home  work  publ  depot fast   peak MW  at (UTC)              +signal MW  MWh/K<15°C  g(1)  g(10) g(100) g(1000)  peak SE MW\n");
+        s.push_str("class          TWh/a   home  work  publ  depot fast   peak MW  at (UTC)              +signal MW  MWh/K<15°C  g(1)  g(10) g(100) g(1000)  peak SE MW  season TWh/a  ratio\n");
         for c in classes {
             let share = |i: usize| c.share_by_location.get(i).map_or(0.0, |x| x.1);
             let g = |i: usize| {
@@ -84,7 +126,7 @@ fn table(r: &Report) -> String {
             };
             let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.1}"));
             s.push_str(&format!(
-                "{:<12} {:7.3}  {:5.2} {:5.2} {:5.2} {:5.2} {:5.2} {:9.1}  {:<21} {:>10} {:>11} {} {} {} {}  {:>10}\n",
+                "{:<12} {:7.3}  {:5.2} {:5.2} {:5.2} {:5.2} {:5.2} {:9.1}  {:<21} {:>10} {:>11} {} {} {} {}  {:>10}  {:>12} {:>6}\n",
                 c.class,
                 c.twh_per_year,
                 share(0),
@@ -101,10 +143,13 @@ fn table(r: &Report) -> String {
                 g(2),
                 g(3),
                 if c.peak_se_mw.is_nan() { "-".into() } else { format!("{:.1}", c.peak_se_mw) },
+                c.season_based_twh_per_year.map_or("-".into(), |x| format!("{x:.3}")),
+                c.ratio_to_season_based.map_or("-".into(), |x| format!("{x:.3}")),
             ));
         }
     }
     s.push_str("\nNLL 2030 split for comparison (an outcome, never an input): home 0.41, workplace 0.27, public 0.32.\n");
     s.push_str("smart charging assumes perfect foresight of departures: an upper bound.\n");
+    s.push_str(&format!("season TWh/a: evsweep fleet's season-based projection of the same fleet file (its cells simulated under variant {}); ratio = TWh/a / season TWh/a.\n", r.variant.name()));
     s
 }

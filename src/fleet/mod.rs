@@ -53,6 +53,7 @@
 mod calendar;
 mod cells;
 mod compute;
+mod simulate;
 mod spec;
 mod write;
 
@@ -61,6 +62,7 @@ mod tests;
 
 pub use calendar::{days_in_month, days_in_year, is_leap, is_weekend, weekday};
 pub use compute::{EmissionRow, FleetTotals, HourRow, MonthRow};
+pub use simulate::{season_grid_energy, SeasonEnergy};
 pub use spec::{
     parse_fleet, season_names, Charging, FleetSpec, MonthMap, TypeApproval, VehicleClass, BEV,
     DRIVES, SUM_TOLERANCE, TERRAINS, TYPE_APPROVAL_CYCLES,

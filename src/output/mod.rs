@@ -58,7 +58,7 @@ pub use props::{
     ROW_GROUP_ROWS,
 };
 pub use totals::{table_totals, TableTotals};
-pub use verify::{check_parquet, shard_parts, PartFile};
+pub use verify::{check_parquet, shard_parts, shard_parts_in, PartFile};
 pub use write::{
     encode_cells, encode_parquet, encode_partitioned_summary, encode_partitioned_timeseries,
     part_file_name, read_table, write_cells, write_chunk_files, write_encoded,

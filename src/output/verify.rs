@@ -22,9 +22,20 @@ pub struct PartFile {
 /// chunk (from their names, `part-<k>of<n>-<chunk>.parquet`). Temporaries
 /// are not part files.
 pub fn shard_parts(root: &Path, k: u32, n: u32) -> Result<BTreeMap<u64, Vec<PartFile>>> {
+    shard_parts_in(root, &[CELLS_TABLE, SUMMARY_TABLE, TIMESERIES_TABLE], k, n)
+}
+
+/// [`shard_parts`] under the given table folders of `root` (each searched
+/// recursively), for outputs with other tables (`evsweep charging`).
+pub fn shard_parts_in(
+    root: &Path,
+    tables: &[&str],
+    k: u32,
+    n: u32,
+) -> Result<BTreeMap<u64, Vec<PartFile>>> {
     let prefix = format!("part-{k}of{n}-");
     let mut out: BTreeMap<u64, Vec<PartFile>> = BTreeMap::new();
-    for table in [CELLS_TABLE, SUMMARY_TABLE, TIMESERIES_TABLE] {
+    for &table in tables {
         let mut stack = vec![root.join(table)];
         while let Some(dir) = stack.pop() {
             let entries = match fs::read_dir(&dir) {

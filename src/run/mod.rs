@@ -25,7 +25,7 @@ mod pool;
 pub mod shard;
 mod stop;
 
-pub use shard::Repaired;
+pub use shard::{open_shard, Opened, Repaired, ShardSpec};
 pub use stop::{signal_name, StopFlag};
 
 use crate::output::{
@@ -205,8 +205,9 @@ fn unwritable(e: &std::io::Error) -> bool {
     ) || e.raw_os_error() == Some(libc::EPERM)
 }
 
-/// Creates the sweep directory and takes shard `k/n`'s lock in it.
-fn take_root(root: &std::path::Path, k: u64, n: u64) -> Result<ShardLock, RunError> {
+/// Creates the sweep directory and takes shard `k/n`'s lock in it (held
+/// until the returned lock is dropped).
+pub fn take_root(root: &std::path::Path, k: u64, n: u64) -> Result<ShardLock, RunError> {
     let dir_err = |error: std::io::Error| {
         if unwritable(&error) {
             RunError::OutputDir {

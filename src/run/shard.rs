@@ -8,12 +8,18 @@
 //! resume trusts a chunk only if the files on disk are the ones its
 //! [`ChunkRecord`] counts and each is a whole Parquet file; any other
 //! chunk is taken out of the manifest, its files removed, and rerun.
+//!
+//! The opening is the same for every chunked, sharded output: the sweep
+//! engine's ([`open`], from its [`Plan`]) and `evsweep charging`'s (cells
+//! are vehicle-years there) both describe their spec as a [`ShardSpec`] and
+//! call [`open_shard`].
 
 use super::{RunError, RunOptions};
 use crate::output::{
     self, is_manifest_file, manifest_file, ChunkRecord, Manifest, OutputError, ShardState,
     ShardStatus,
 };
+use crate::output::{CELLS_TABLE, SUMMARY_TABLE, TIMESERIES_TABLE};
 use crate::sweep::{Plan, TimeseriesMode};
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
@@ -30,13 +36,36 @@ pub struct Repaired {
 }
 
 /// A shard ready to run.
-pub(super) struct Opened {
+pub struct Opened {
+    /// The shard's manifest, as on disk.
     pub manifest: Manifest,
+    /// This shard's status in it (running; on resume, with its intact chunks).
     pub status: ShardStatus,
+    /// The manifest's file name ([`manifest_file`]).
     pub mfile: String,
+    /// The shard's key in [`Manifest::shards`].
     pub key: String,
+    /// Cells per chunk, as the manifest records it.
     pub chunk_cells: u64,
+    /// Done chunks whose files were not as recorded (to be run again).
     pub repaired: Vec<Repaired>,
+}
+
+/// What a sharded output records about its spec.
+pub struct ShardSpec<'a> {
+    /// The output's name (the spec's `name`).
+    pub name: &'a str,
+    /// The text whose hash tells specs apart (the spec as given, and
+    /// whatever else changes the cells).
+    pub spec_text: &'a str,
+    /// Cells of all shards.
+    pub cell_count: u64,
+    /// Cells per chunk unless the options say otherwise.
+    pub default_chunk: u64,
+    /// The table folders under the root that hold the shard's part files.
+    pub tables: &'a [&'a str],
+    /// The resolved spec for the manifest, given the chunk size.
+    pub resolved: &'a dyn Fn(u64) -> serde_json::Value,
 }
 
 /// The default chunk size: summary-only chunks of 1024 cells (a chunk's
@@ -61,9 +90,25 @@ fn damaged(path: PathBuf, e: OutputError, resume: bool) -> RunError {
 
 /// Checks the sweep directory and opens shard `k/n` of `plan` in it.
 pub(super) fn open(plan: &Plan, opts: &RunOptions, root: &Path) -> Result<Opened, RunError> {
+    let resolved = |chunk| super::resolved_json(plan, chunk);
+    let spec = ShardSpec {
+        name: &plan.spec.name,
+        spec_text: &plan.spec_text,
+        cell_count: plan.grid.len(),
+        default_chunk: default_chunk(plan),
+        tables: &[CELLS_TABLE, SUMMARY_TABLE, TIMESERIES_TABLE],
+        resolved: &resolved,
+    };
+    open_shard(&spec, opts, root)
+}
+
+/// Checks the output directory `root` and opens shard `k/n` of `spec` in
+/// it: refuses another spec's output (unless `force`), starts the shard
+/// afresh or, with `resume`, keeps its intact done chunks.
+pub fn open_shard(spec: &ShardSpec, opts: &RunOptions, root: &Path) -> Result<Opened, RunError> {
     let (k, n) = opts.shard;
     let mfile = manifest_file(k, n);
-    let hash = output::spec_hash(&plan.spec_text);
+    let hash = output::spec_hash(spec.spec_text);
 
     // Every other manifest must be readable and of this spec: another
     // spec's output is never silently mixed with this one.
@@ -112,7 +157,7 @@ pub(super) fn open(plan: &Plan, opts: &RunOptions, root: &Path) -> Result<Opened
                 .shards
                 .remove(&key)
                 .ok_or_else(|| RunError::NothingToResume(root.to_path_buf()))?;
-            let repaired = verify(root, k, n, &mut status)?;
+            let repaired = verify(root, spec.tables, k, n, &mut status)?;
             status.status = ShardState::Running;
             status.finished_at = None;
             m.shards.insert(key.clone(), status.clone());
@@ -121,12 +166,12 @@ pub(super) fn open(plan: &Plan, opts: &RunOptions, root: &Path) -> Result<Opened
         }
         (true, None) => return Err(RunError::NothingToResume(root.to_path_buf())),
         (false, _) => {
-            let chunk = opts.chunk_cells.unwrap_or(default_chunk(plan)).max(1);
+            let chunk = opts.chunk_cells.unwrap_or(spec.default_chunk).max(1);
             let mut m = Manifest::new(
-                &plan.spec.name,
-                &plan.spec_text,
-                super::resolved_json(plan, chunk),
-                plan.grid.len(),
+                spec.name,
+                spec.spec_text,
+                (spec.resolved)(chunk),
+                spec.cell_count,
             );
             let status = ShardStatus::started(SystemTime::now());
             m.shards.insert(key.clone(), status.clone());
@@ -140,7 +185,7 @@ pub(super) fn open(plan: &Plan, opts: &RunOptions, root: &Path) -> Result<Opened
         .resolved
         .get("chunk_cells")
         .and_then(|v| v.as_u64())
-        .unwrap_or(default_chunk(plan))
+        .unwrap_or(spec.default_chunk)
         .max(1);
     Ok(Opened {
         manifest,
@@ -153,7 +198,7 @@ pub(super) fn open(plan: &Plan, opts: &RunOptions, root: &Path) -> Result<Opened
 }
 
 /// Names of the manifest files in `root` (none if it does not exist).
-fn manifest_names(root: &Path) -> Result<Vec<String>, RunError> {
+pub fn manifest_names(root: &Path) -> Result<Vec<String>, RunError> {
     let entries = match std::fs::read_dir(root) {
         Ok(e) => e,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
@@ -178,11 +223,12 @@ fn manifest_names(root: &Path) -> Result<Vec<String>, RunError> {
 /// files is forgotten and its files removed. Returns those chunks.
 fn verify(
     root: &Path,
+    tables: &[&str],
     k: u64,
     n: u64,
     status: &mut ShardStatus,
 ) -> Result<Vec<Repaired>, RunError> {
-    let parts = output::shard_parts(root, k as u32, n as u32)?;
+    let parts = output::shard_parts_in(root, tables, k as u32, n as u32)?;
     let mut repaired = Vec::new();
     let done: Vec<(u64, ChunkRecord)> = status.chunks_done.iter().map(|(c, r)| (*c, *r)).collect();
     for (chunk, rec) in done {

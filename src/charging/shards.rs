@@ -1,0 +1,305 @@
+//! One shard of a charging run on the sweep engine's machinery: the
+//! output folder's lock ([`crate::run::take_root`]), the manifest with its
+//! schema check and chunk map, fresh start or `--resume` with the check of
+//! every done chunk's files ([`crate::run::open_shard`]), the one atomic
+//! writer ([`crate::output::write_chunk_files`]) and the stop flag.
+//!
+//! Cells are vehicle-years: (scenario, vehicle). Vehicles are numbered `v`
+//! in the run's order (class-years in the spec's order, then index), and
+//! shard `k/n` takes the vehicles with `v mod n = k` in every scenario
+//! (MODEL.md §15.7: shards split by vehicle, so a vehicle's scenarios,
+//! which share its random stream, run together). A chunk is up to
+//! `chunk_cells` of the shard's vehicles in one scenario; it writes its
+//! `vehicles/`, `sessions/` and `partials/` parts
+//! (`part-<k>of<n>-<chunk>.parquet`) and is then recorded in the manifest.
+//! Each vehicle's inputs come from the spec alone (its own seeded stream
+//! and the run-wide `k_class`, which every shard computes over all
+//! vehicles), so a part's bytes do not depend on threads or shards.
+
+use super::partial::{encode_chunk, ChunkPartials};
+use super::run::{Inputs, Options};
+use super::spec::{Scenario, Strategy};
+use super::write::{self, VehicleRow, SHARD_TABLES};
+use super::year::{draw_vehicle, simulate_year, ClassYear};
+use super::ChargingError;
+use crate::output::{self, ChunkRecord, ShardState};
+use crate::run::{open_shard, take_root, Repaired, RunError, RunOptions, ShardSpec, StopFlag};
+use rayon::prelude::*;
+use std::path::Path;
+use std::time::{Instant, SystemTime};
+
+/// Vehicles per chunk: a chunk's year results (pieces, sessions) are held
+/// until its files are written, some 0.5 MB per vehicle-year.
+pub const CHUNK: u64 = 128;
+
+/// What a shard did.
+#[derive(Debug, Clone)]
+pub struct ShardReport {
+    /// Vehicle-years of the shard (all scenarios).
+    pub cells: u64,
+    /// Of those, simulated in this invocation (resumed chunks excluded).
+    pub simulated: u64,
+    /// Done chunks `--resume` found damaged and ran again.
+    pub repaired: Vec<Repaired>,
+}
+
+/// The position of the first vehicle of each class-year in the run.
+pub fn offsets(counts: &[u64]) -> Vec<u64> {
+    counts
+        .iter()
+        .scan(0, |acc, &c| {
+            let o = *acc;
+            *acc += c;
+            Some(o)
+        })
+        .collect()
+}
+
+/// Class-year index and vehicle index of vehicle `v`.
+fn locate(offsets: &[u64], counts: &[u64], v: u64) -> (usize, u64) {
+    let cyi = offsets.partition_point(|&o| o <= v) - 1;
+    debug_assert!(v - offsets[cyi] < counts[cyi]);
+    (cyi, v - offsets[cyi])
+}
+
+/// The manifest's record of the resolved spec.
+fn resolved(inp: &Inputs, chunk: u64) -> serde_json::Value {
+    serde_json::json!({
+        "name": inp.spec.name,
+        "description": inp.spec.description,
+        "seed": inp.spec.seed,
+        "kind": "charging",
+        "vehicles": inp.counts.iter().sum::<u64>(),
+        "class_years": inp.class_years.iter().zip(&inp.counts).map(|(cy, n)| serde_json::json!({
+            "class": cy.class, "technology_year": cy.technology_year, "vehicles": n,
+        })).collect::<Vec<_>>(),
+        "scenarios": inp.scenarios.iter().map(|s| s.axis_values.iter().map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone()))).collect::<serde_json::Map<_, _>>()).collect::<Vec<_>>(),
+        "chunk_cells": chunk,
+    })
+}
+
+/// Runs shard `opts.shard` of the run into `root` (in the current rayon pool).
+pub(super) fn run_shard(
+    inp: &Inputs,
+    k_class: &[f64],
+    opts: &Options,
+    root: &Path,
+) -> Result<ShardReport, ChargingError> {
+    let started = Instant::now();
+    let (k, n) = opts.shard;
+    let vehicles: u64 = inp.counts.iter().sum();
+    // Held to the end of the shard; the kernel drops it however we end.
+    let _lock = take_root(root, k, n)?;
+    let fn_resolved = |chunk| resolved(inp, chunk);
+    let spec = ShardSpec {
+        name: &inp.spec.name,
+        spec_text: &inp.spec_text,
+        cell_count: vehicles * inp.scenarios.len() as u64,
+        default_chunk: CHUNK,
+        tables: &SHARD_TABLES,
+        resolved: &fn_resolved,
+    };
+    let run_opts = RunOptions {
+        out: root.to_path_buf(),
+        threads: opts.threads,
+        shard: (k, n),
+        resume: opts.resume,
+        force: opts.force,
+        chunk_cells: None,
+        stop: opts.stop,
+    };
+    let crate::run::Opened {
+        mut manifest,
+        mut status,
+        mfile,
+        key,
+        chunk_cells,
+        repaired,
+    } = open_shard(&spec, &run_opts, root)?;
+    let stop = || opts.stop.and_then(StopFlag::requested);
+
+    let mine: Vec<u64> = (k..vehicles).step_by(n as usize).collect();
+    let per_scenario = (mine.len() as u64).div_ceil(chunk_cells);
+    let chunks = per_scenario * inp.scenarios.len() as u64;
+    let offsets = offsets(&inp.counts);
+    let mut report = ShardReport {
+        cells: mine.len() as u64 * inp.scenarios.len() as u64,
+        simulated: 0,
+        repaired,
+    };
+    let mut outcome: Result<(), ChargingError> = Ok(());
+    let todo: Vec<u64> = (0..chunks)
+        .filter(|c| !status.chunks_done.contains_key(c))
+        .collect();
+    for chunk in todo {
+        if stop().is_some() {
+            break;
+        }
+        let sc = &inp.scenarios[(chunk / per_scenario) as usize];
+        let j = (chunk % per_scenario) as usize;
+        let lo = j * chunk_cells as usize;
+        let vs = &mine[lo..(lo + chunk_cells as usize).min(mine.len())];
+        let t = Instant::now();
+        let files = match simulate_chunk(inp, k_class, sc, vs, &offsets, &stop, k, n, chunk) {
+            Ok(Some(f)) => f,
+            Ok(None) => break,
+            Err(e) => {
+                outcome = Err(e);
+                break;
+            }
+        };
+        status.timings.simulate_s += t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let written = output::write_chunk_files(root, &files).and_then(|infos| {
+            status.record(
+                chunk,
+                ChunkRecord {
+                    files: infos.len() as u32,
+                    bytes: infos.iter().map(|f| f.bytes).sum(),
+                    cells: vs.len() as u64,
+                    failed: 0,
+                },
+            );
+            manifest.shards.insert(key.clone(), status.clone());
+            manifest.write_file(root, &mfile)
+        });
+        status.timings.io_s += t.elapsed().as_secs_f64();
+        if let Err(e) = written {
+            outcome = Err(e.into());
+            break;
+        }
+        report.simulated += vs.len() as u64;
+    }
+    status.timings.total_s += started.elapsed().as_secs_f64();
+    let done = status.chunks_done.len() as u64;
+    let (state, outcome) = match (outcome, stop()) {
+        (Err(e), _) => (ShardState::Failed, Err(e)),
+        (Ok(()), Some(signal)) if done < chunks => (
+            ShardState::Interrupted,
+            Err(RunError::Interrupted {
+                signal,
+                done,
+                total: chunks,
+                root: root.to_path_buf(),
+            }
+            .into()),
+        ),
+        (Ok(()), _) => (ShardState::Complete, Ok(())),
+    };
+    status.status = state;
+    if state == ShardState::Complete {
+        status.finished_at = Some(output::rfc3339_utc(SystemTime::now()));
+    }
+    manifest.shards.insert(key, status);
+    match outcome {
+        Ok(()) => {
+            manifest.write_file(root, &mfile)?;
+            Ok(report)
+        }
+        Err(e) => {
+            // Best effort: the error that stopped the shard is the one to report.
+            let _ = manifest.write_file(root, &mfile);
+            Err(e)
+        }
+    }
+}
+
+/// Simulates the vehicles `vs` of scenario `sc` and encodes the chunk's
+/// files; `None` if a stop request came first.
+#[allow(clippy::too_many_arguments)]
+fn simulate_chunk(
+    inp: &Inputs,
+    k_class: &[f64],
+    sc: &Scenario,
+    vs: &[u64],
+    offsets: &[u64],
+    stop: &(dyn Fn() -> Option<i32> + Sync),
+    k: u64,
+    n: u64,
+    chunk: u64,
+) -> Result<Option<Vec<output::EncodedFile>>, ChargingError> {
+    let w = &inp.world;
+    let results: Option<Vec<_>> = vs
+        .par_iter()
+        .map(|&v| {
+            stop().is_none().then(|| {
+                let (cyi, i) = locate(offsets, &inp.counts, v);
+                let cy = &inp.class_years[cyi];
+                let kc = k_class[cy.class_index];
+                let d = draw_vehicle(w, cy, i);
+                let r = simulate_year(w, cy, &d, sc, kc);
+                (v, cyi, i, d, r)
+            })
+        })
+        .collect();
+    let Some(results) = results else {
+        return Ok(None);
+    };
+    let file = output::part_file_name(k as u32, n as u32, chunk);
+    let rows: Vec<VehicleRow> = results
+        .iter()
+        .map(|(_, cyi, _, d, r)| {
+            let cy = &inp.class_years[*cyi];
+            VehicleRow::new(cy, d, r, k_class[cy.class_index])
+        })
+        .collect();
+    let mut files = vec![write::vehicles(sc, &rows, &file)?];
+    // Sessions per class (a class's class-years are consecutive in `v`).
+    let mut by_class: Vec<(&str, Vec<(&ClassYear, u64, &[super::year::Session])>)> = Vec::new();
+    for (_, cyi, i, _, r) in &results {
+        let cy = &inp.class_years[*cyi];
+        if by_class.last().is_none_or(|(c, _)| *c != cy.class) {
+            by_class.push((&cy.class, Vec::new()));
+        }
+        if let Some(last) = by_class.last_mut() {
+            last.1.push((cy, *i, &r.sessions));
+        }
+    }
+    for (class, list) in &by_class {
+        files.extend(write::sessions(sc, class, list, &file, &w.timeline)?);
+    }
+    let slots = w.timeline.slots();
+    let mut sums: Vec<(usize, super::demand::Sums)> = Vec::new();
+    for (_, cyi, _, _, r) in &results {
+        if sums.last().is_none_or(|(c, _)| c != cyi) {
+            sums.push((*cyi, super::demand::Sums::new(slots)));
+        }
+        if let Some(last) = sums.last_mut() {
+            last.1.add(&r.pieces);
+        }
+    }
+    let smart = sc.strategy == Strategy::Smart;
+    let partials = ChunkPartials {
+        sums,
+        pieces: results
+            .iter()
+            .map(|(v, _, _, _, r)| (*v, r.pieces.as_slice()))
+            .collect(),
+        stays: if smart {
+            results
+                .iter()
+                .map(|(v, _, _, _, r)| (*v, r.flexible.as_slice()))
+                .collect()
+        } else {
+            Vec::new()
+        },
+    };
+    files.extend(encode_chunk(sc, &partials, &file)?);
+    Ok(Some(files))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vehicles_are_located_by_their_class_year_offsets() {
+        let counts = [3, 0, 2];
+        let o = offsets(&counts);
+        assert_eq!(o, vec![0, 3, 3]);
+        assert_eq!(locate(&o, &counts, 0), (0, 0));
+        assert_eq!(locate(&o, &counts, 2), (0, 2));
+        assert_eq!(locate(&o, &counts, 3), (2, 0));
+        assert_eq!(locate(&o, &counts, 4), (2, 1));
+    }
+}
