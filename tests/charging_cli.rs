@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The worked example's spec, with its relative paths made absolute.
-fn spec(dir: &Path, extra: &str) -> PathBuf {
+pub(crate) fn spec(dir: &Path, extra: &str) -> PathBuf {
     let text = std::fs::read_to_string(root().join("charging/germany-2030.toml")).unwrap();
     let r = root();
     let text = text
@@ -23,7 +23,8 @@ fn spec(dir: &Path, extra: &str) -> PathBuf {
     p
 }
 
-fn files(dir: &Path) -> Vec<PathBuf> {
+/// Every file under `dir`, sorted.
+pub(crate) fn files(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
@@ -107,13 +108,14 @@ fn charging_closes_energy_matches_demand_and_orders_strategies() {
     let a = run(tmp.path(), &s, "1", "one");
     let b = run(tmp.path(), &s, "4", "four");
 
-    // Byte-identical at 1 and 4 threads (summary.json aside: it holds the run time).
+    // Byte-identical at 1 and 4 threads, summary.json included (the
+    // manifest aside: it holds start times and timings).
     let (fa, fb) = (files(&a), files(&b));
     assert_eq!(fa.len(), fb.len());
     let mut parquet_files = 0;
     for (x, y) in fa.iter().zip(&fb) {
         assert_eq!(x.strip_prefix(&a).unwrap(), y.strip_prefix(&b).unwrap());
-        if x.extension().is_some_and(|e| e == "parquet") {
+        if x.extension().is_some_and(|e| e == "parquet") || x.ends_with("summary.json") {
             assert_eq!(
                 std::fs::read(x).unwrap(),
                 std::fs::read(y).unwrap(),

@@ -1,6 +1,7 @@
 //! Integration tests: one binary (see STYLE.md).
 
 mod charging_cli;
+mod charging_shards;
 mod classes_cli;
 mod common;
 mod curves_cli;

@@ -22,11 +22,12 @@ use super::spec::{Scenario, Strategy};
 use super::write::{self, VehicleRow, SHARD_TABLES};
 use super::year::{draw_vehicle, simulate_year, ClassYear};
 use super::ChargingError;
-use crate::output::{self, ChunkRecord, ShardState};
-use crate::run::{open_shard, take_root, Repaired, RunError, RunOptions, ShardSpec, StopFlag};
+use crate::output::{self, ChunkRecord};
+use crate::run::shard::close_shard;
+use crate::run::{open_shard, take_root, Repaired, RunOptions, ShardSpec, StopFlag};
 use rayon::prelude::*;
 use std::path::Path;
-use std::time::{Instant, SystemTime};
+use std::time::Instant;
 
 /// Vehicles per chunk: a chunk's year results (pieces, sessions) are held
 /// until its files are written, some 0.5 MB per vehicle-year.
@@ -116,6 +117,11 @@ pub(super) fn run_shard(
         chunk_cells,
         repaired,
     } = open_shard(&spec, &run_opts, root)?;
+    if !opts.resume {
+        // A shard started afresh makes the reduce step's output stale: it
+        // goes, so that no summary describes parts that are being rewritten.
+        write::clear_reduced(root)?;
+    }
     let stop = || opts.stop.and_then(StopFlag::requested);
 
     let mine: Vec<u64> = (k..vehicles).step_by(n as usize).collect();
@@ -171,37 +177,19 @@ pub(super) fn run_shard(
         report.simulated += vs.len() as u64;
     }
     status.timings.total_s += started.elapsed().as_secs_f64();
-    let done = status.chunks_done.len() as u64;
-    let (state, outcome) = match (outcome, stop()) {
-        (Err(e), _) => (ShardState::Failed, Err(e)),
-        (Ok(()), Some(signal)) if done < chunks => (
-            ShardState::Interrupted,
-            Err(RunError::Interrupted {
-                signal,
-                done,
-                total: chunks,
-                root: root.to_path_buf(),
-            }
-            .into()),
-        ),
-        (Ok(()), _) => (ShardState::Complete, Ok(())),
-    };
-    status.status = state;
-    if state == ShardState::Complete {
-        status.finished_at = Some(output::rfc3339_utc(SystemTime::now()));
-    }
-    manifest.shards.insert(key, status);
-    match outcome {
-        Ok(()) => {
-            manifest.write_file(root, &mfile)?;
-            Ok(report)
-        }
-        Err(e) => {
-            // Best effort: the error that stopped the shard is the one to report.
-            let _ = manifest.write_file(root, &mfile);
-            Err(e)
-        }
-    }
+    let ended = close_shard(
+        &mut manifest,
+        status,
+        key,
+        &mfile,
+        root,
+        outcome.is_err(),
+        stop(),
+        chunks,
+    );
+    outcome?;
+    ended?;
+    Ok(report)
 }
 
 /// Simulates the vehicles `vs` of scenario `sc` and encodes the chunk's

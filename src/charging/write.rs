@@ -45,6 +45,30 @@ pub fn clear(root: &Path) -> Result<(), ChargingError> {
     Ok(())
 }
 
+/// Removes what the reduce step writes: `demand/`, `demand_hourly/` and
+/// `summary.json` (the summary first: it is the mark of a finished run).
+pub fn clear_reduced(root: &Path) -> Result<(), ChargingError> {
+    let summary = root.join("summary.json");
+    match std::fs::remove_file(&summary) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(source) => {
+            return Err(OutputError::Io {
+                path: summary,
+                source,
+            }
+            .into())
+        }
+    }
+    for t in ["demand", "demand_hourly"] {
+        let p = root.join(t);
+        if p.is_dir() {
+            std::fs::remove_dir_all(&p).map_err(|source| OutputError::Io { path: p, source })?;
+        }
+    }
+    Ok(())
+}
+
 /// The partition folder of a scenario (and class), relative to the run's folder.
 pub fn dir(table: &str, sc: &Scenario, class: Option<&str>) -> PathBuf {
     let mut keys: Vec<(String, ParamValue)> = vec![(

@@ -1,6 +1,7 @@
 //! `evsweep charging`: the fleet's charging demand from simulated
 //! vehicle-years (MODEL.md §15).
 
+use super::sweep::ShardArgs;
 use super::CliError;
 use crate::charging::{self, Options, Report};
 use crate::sweep::parse_shard;
@@ -21,16 +22,9 @@ pub struct ChargingArgs {
     /// Sampled vehicles per class (overrides the spec's vehicles_per_class).
     #[arg(long)]
     vehicles_per_class: Option<u64>,
-    /// Run shard k of n (0 <= k < n): the vehicles v with v mod n = k;
-    /// then `--merge` once every shard is complete.
-    #[arg(long, default_value = "0/1")]
-    shard: String,
-    /// Finish an interrupted run of the same spec and shard.
-    #[arg(long)]
-    resume: bool,
-    /// Replace an existing output of a different spec.
-    #[arg(long)]
-    force: bool,
+    // --shard k/n (then --merge once every shard is complete), --resume, --force.
+    #[command(flatten)]
+    shards: ShardArgs,
     /// Simulate nothing: reduce the complete shards in the output folder to
     /// the demand tables and the summary.
     #[arg(long, conflicts_with_all = ["resume", "shard"])]
@@ -42,7 +36,7 @@ pub struct ChargingArgs {
 
 /// Runs `evsweep charging`.
 pub fn run(a: ChargingArgs) -> Result<(), CliError> {
-    let shard = parse_shard(&a.shard).map_err(CliError::input)?;
+    let shard = parse_shard(&a.shards.shard).map_err(CliError::input)?;
     if a.threads == Some(0) {
         return Err(CliError::input("--threads must be at least 1"));
     }
@@ -51,8 +45,8 @@ pub fn run(a: ChargingArgs) -> Result<(), CliError> {
         threads: a.threads,
         vehicles_per_class: a.vehicles_per_class,
         shard,
-        resume: a.resume,
-        force: a.force,
+        resume: a.shards.resume,
+        force: a.shards.force,
         merge: a.merge,
         stop: Some(&super::unix::STOP),
     };

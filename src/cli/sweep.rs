@@ -21,15 +21,8 @@ pub struct RunArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// Run shard k of n (0 <= k < n): a disjoint part of the grid.
-    #[arg(long, default_value = "0/1")]
-    shard: String,
-    /// Finish an interrupted run of the same spec.
-    #[arg(long)]
-    resume: bool,
-    /// Replace an existing output of a different spec.
-    #[arg(long)]
-    force: bool,
+    #[command(flatten)]
+    shards: ShardArgs,
     /// No progress output.
     #[arg(long, short)]
     quiet: bool,
@@ -42,6 +35,22 @@ pub struct RunArgs {
     /// Cells per output chunk (default 1024 summary-only, 32 with time series).
     #[arg(long)]
     chunk_cells: Option<u64>,
+}
+
+/// The shard options of `evsweep run` and `evsweep charging`.
+#[derive(Debug, Args)]
+pub struct ShardArgs {
+    /// Run shard k of n (0 <= k < n): a disjoint part of the cells (a
+    /// sweep's cells i with i mod n = k; a charging run's vehicles v with
+    /// v mod n = k).
+    #[arg(long, default_value = "0/1")]
+    pub shard: String,
+    /// Finish an interrupted run of the same spec (and shard).
+    #[arg(long)]
+    pub resume: bool,
+    /// Replace an existing output of a different spec.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Arguments of `evsweep expand`.
@@ -81,7 +90,7 @@ pub fn expand(args: ExpandArgs) -> Result<(), CliError> {
 /// Runs `evsweep run`.
 pub fn run(args: RunArgs) -> Result<(), CliError> {
     let t0 = Instant::now();
-    let (k, n) = parse_shard(&args.shard).map_err(CliError::input)?;
+    let (k, n) = parse_shard(&args.shards.shard).map_err(CliError::input)?;
     if args.threads == Some(0) {
         return Err(CliError::input("--threads must be at least 1"));
     }
@@ -91,8 +100,8 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         out: args.out.clone(),
         threads: args.threads,
         shard: (k, n),
-        resume: args.resume,
-        force: args.force,
+        resume: args.shards.resume,
+        force: args.shards.force,
         chunk_cells: args.chunk_cells,
         stop: Some(&super::unix::STOP),
     };

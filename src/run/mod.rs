@@ -29,8 +29,7 @@ pub use shard::{open_shard, Opened, Repaired, ShardSpec};
 pub use stop::{signal_name, StopFlag};
 
 use crate::output::{
-    self, ChunkRecord, ColumnKind, EncodedFile, OutputError, ShardState, StepColumns, SummaryRow,
-    Timings,
+    self, ChunkRecord, ColumnKind, EncodedFile, OutputError, StepColumns, SummaryRow, Timings,
 };
 use crate::sim::record::NoRecord;
 use crate::sim::run_trip;
@@ -44,7 +43,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::sync_channel;
 use std::sync::Arc;
-use std::time::{Duration, Instant, SystemTime};
+use std::time::{Duration, Instant};
 
 /// How to run a plan.
 #[derive(Debug, Clone)]
@@ -457,37 +456,19 @@ pub fn run(
     });
     status.timings.total_s += started.elapsed().as_secs_f64();
     report.timings = status.timings;
-    let done = status.chunks_done.len() as u64;
-    let (state, outcome) = match (first_error, stop()) {
-        (Some(e), _) => (ShardState::Failed, Err(e)),
-        (None, Some(signal)) if done < chunks => (
-            ShardState::Interrupted,
-            Err(RunError::Interrupted {
-                signal,
-                done,
-                total: chunks,
-                root: root.clone(),
-            }),
-        ),
-        (None, _) => (ShardState::Complete, Ok(())),
-    };
-    status.status = state;
-    if state == ShardState::Complete {
-        status.finished_at = Some(output::rfc3339_utc(SystemTime::now()));
-    }
-    manifest.shards.insert(key, status);
-    match outcome {
-        Ok(()) => {
-            manifest.write_file(&root, &mfile)?;
-            Ok(report)
-        }
-        Err(e) => {
-            // Best effort: the error that stopped the run is the one to
-            // report (a full disk may refuse this write too), and the
-            // manifest on disk is consistent either way.
-            let _ = manifest.write_file(&root, &mfile);
-            Err(e)
-        }
+    let ended = shard::close_shard(
+        &mut manifest,
+        status,
+        key,
+        &mfile,
+        &root,
+        first_error.is_some(),
+        stop(),
+        chunks,
+    );
+    match first_error {
+        Some(e) => Err(e),
+        None => ended.map(|()| report),
     }
 }
 

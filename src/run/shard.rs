@@ -197,6 +197,52 @@ pub fn open_shard(spec: &ShardSpec, opts: &RunOptions, root: &Path) -> Result<Op
     })
 }
 
+/// Records how shard `key` ended and writes its manifest `mfile`:
+/// `failed` after an error (the caller reports that error; this write is
+/// best effort), else interrupted when a stop request (`stop`) came before
+/// all `chunks` were done (returns [`RunError::Interrupted`]), else
+/// complete.
+#[allow(clippy::too_many_arguments)]
+pub fn close_shard(
+    manifest: &mut Manifest,
+    mut status: ShardStatus,
+    key: String,
+    mfile: &str,
+    root: &Path,
+    failed: bool,
+    stop: Option<i32>,
+    chunks: u64,
+) -> Result<(), RunError> {
+    let done = status.chunks_done.len() as u64;
+    let (state, outcome) = match stop.filter(|_| done < chunks) {
+        _ if failed => (ShardState::Failed, Ok(())),
+        Some(signal) => (
+            ShardState::Interrupted,
+            Err(RunError::Interrupted {
+                signal,
+                done,
+                total: chunks,
+                root: root.to_path_buf(),
+            }),
+        ),
+        None => (ShardState::Complete, Ok(())),
+    };
+    status.status = state;
+    if state == ShardState::Complete {
+        status.finished_at = Some(output::rfc3339_utc(SystemTime::now()));
+    }
+    manifest.shards.insert(key, status);
+    if state == ShardState::Complete {
+        manifest.write_file(root, mfile)?;
+    } else {
+        // Best effort: the error that stopped the run is the one to
+        // report (a full disk may refuse this write too), and the
+        // manifest on disk is consistent either way.
+        let _ = manifest.write_file(root, mfile);
+    }
+    outcome
+}
+
 /// Names of the manifest files in `root` (none if it does not exist).
 pub fn manifest_names(root: &Path) -> Result<Vec<String>, RunError> {
     let entries = match std::fs::read_dir(root) {
