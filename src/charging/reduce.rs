@@ -17,7 +17,7 @@
 use super::charge::{SlotPiece, LOCATIONS};
 use super::demand::{summarize, vehicle_kw, ClassDemand, DemandSummary, ProfileStats, Sums};
 use super::partial::{read_profiles, read_stays, read_sums, read_vehicles};
-use super::run::{class_names, smart_order, Inputs};
+use super::run::{class_names, smart_order, Inputs, ScenarioSummary};
 use super::shards::offsets;
 use super::smart::{place_all, ToPlace};
 use super::spec::{Scenario, Strategy};
@@ -90,10 +90,7 @@ pub fn check_shards(root: &Path, spec_hash: &str) -> Result<u64, ChargingError> 
 
 /// Builds and writes the fleet tables of every scenario from the parts
 /// under `root`; returns each scenario's summaries.
-pub fn reduce(
-    inp: &Inputs,
-    root: &Path,
-) -> Result<Vec<(Vec<(String, String)>, Vec<DemandSummary>)>, ChargingError> {
+pub fn reduce(inp: &Inputs, root: &Path) -> Result<Vec<ScenarioSummary>, ChargingError> {
     let mut out = Vec::new();
     for sc in &inp.scenarios {
         out.push((sc.axis_values.clone(), reduce_scenario(inp, sc, root)?));

@@ -20,7 +20,7 @@ use super::partial::{encode_chunk, ChunkPartials};
 use super::run::{Inputs, Options};
 use super::spec::{Scenario, Strategy};
 use super::write::{self, VehicleRow, SHARD_TABLES};
-use super::year::{draw_vehicle, simulate_year, ClassYear};
+use super::year::{draw_vehicle, simulate_year, ClassYear, Session};
 use super::ChargingError;
 use crate::output::{self, ChunkRecord};
 use crate::run::shard::close_shard;
@@ -233,7 +233,8 @@ fn simulate_chunk(
         .collect();
     let mut files = vec![write::vehicles(sc, &rows, &file)?];
     // Sessions per class (a class's class-years are consecutive in `v`).
-    let mut by_class: Vec<(&str, Vec<(&ClassYear, u64, &[super::year::Session])>)> = Vec::new();
+    type ClassSessions<'a> = (&'a str, Vec<(&'a ClassYear, u64, &'a [Session])>);
+    let mut by_class: Vec<ClassSessions> = Vec::new();
     for (_, cyi, i, _, r) in &results {
         let cy = &inp.class_years[*cyi];
         if by_class.last().is_none_or(|(c, _)| *c != cy.class) {

@@ -60,7 +60,9 @@ pub fn season_grid_energy(
         t
     };
     let mut cells: Vec<(String, toml::Table, String)> = Vec::new();
-    let mut weights: Vec<Vec<[Vec<(f64, usize)>; 12]>> = Vec::new();
+    // Per class, stock entry and month: (share, cell) pairs.
+    type Weights = Vec<[Vec<(f64, usize)>; 12]>;
+    let mut weights: Vec<Weights> = Vec::new();
     for class in &spec.classes {
         let mut by_year = Vec::new();
         for &(year, n) in &class.stock {
