@@ -17,7 +17,10 @@
 //!   normalised cell voltage `v(c;T)` (MODEL.md §7) against the discharged
 //!   fraction `c = 1 − SoC` at each requested temperature;
 //! - `curves.json`: what the curves were computed from (vehicle, motor data
-//!   sheet, SoC window, voltage parameters) and the file names.
+//!   sheet, SoC window, voltage parameters) and the file names;
+//! - where the vehicle has a CNG drive (its `[cng]`, or its preset class's,
+//!   MODEL.md §13.4): `engine_efficiency.csv` and `engine_full_load.csv`
+//!   (see `engine_curves`).
 //!
 //! The tables are computed by pure functions ([`efficiency_grid`],
 //! [`envelope`], [`voltage_curves`]); only [`run`] does IO.
@@ -313,15 +316,46 @@ pub fn run(args: CurvesArgs) -> Result<(), CliError> {
     };
     let json = serde_json::to_string_pretty(&meta).map_err(CliError::runtime)? + "\n";
 
-    let files: Vec<(PathBuf, &[u8])> = FILES
+    // The CNG engine's efficiency field and full-load curve (MODEL.md
+    // §13.4): the vehicle file's `[cng]`, else its preset class's CNG drive.
+    let cng = match &vehicle.spec.cng {
+        Some(c) => Some(c.clone()),
+        None => crate::model::cng::CngSpec::preset(&args.vehicle),
+    };
+    let engine_tables = match &cng {
+        Some(c) => {
+            let e = crate::model::engine::Engine::new(&c.engine)
+                .map_err(|e| CliError::input(format!("cng.{e}")))?;
+            Some(super::engine_curves::tables(
+                &e,
+                args.speed_points,
+                args.torque_points,
+            ))
+        }
+        None => None,
+    };
+    let mut files: Vec<(PathBuf, &[u8])> = FILES
         .iter()
         .zip([&grid, &env, &points, &volt])
         .chain(std::iter::once((&"curves.json", &json)))
         .map(|(f, text)| (PathBuf::from(f), text.as_bytes()))
         .collect();
+    if let Some(t) = &engine_tables {
+        for (f, text) in super::engine_curves::FILES.iter().zip(t) {
+            files.push((PathBuf::from(f), text.as_bytes()));
+        }
+    }
     write_files(&args.out, &files).map_err(CliError::runtime)?;
+    let engine_note = if engine_tables.is_some() {
+        format!(
+            "; its CNG engine: {}",
+            super::engine_curves::FILES.join(", ")
+        )
+    } else {
+        String::new()
+    };
     super::unix::print(&format!(
-        "curves of {}: {} and curves.json in {}\n",
+        "curves of {}: {} and curves.json{engine_note} in {}\n",
         vehicle.name,
         FILES.join(", "),
         args.out.display()

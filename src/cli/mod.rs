@@ -4,6 +4,7 @@
 
 mod charging;
 mod curves;
+mod engine_curves;
 mod fleet;
 mod ghg;
 mod sensitivity;
@@ -105,7 +106,8 @@ enum Command {
         /// A data-sheet vehicle file (MODEL.md §14.3, e.g. vehicles/catalog/*.toml).
         #[arg(long, value_name = "FILE")]
         from_datasheet: Option<std::path::PathBuf>,
-        /// Drive technology: bev (default) or fcev.
+        /// Drive technology: bev (default), fcev or cng (the class's BEV
+        /// preset with its CNG drive, vehicles/cng/<class>.toml, as [cng]).
         #[arg(long, default_value = "bev")]
         drive: String,
     },
@@ -164,13 +166,14 @@ fn run(cli: Cli) -> Result<(), CliError> {
             match match drive.as_str() {
                 "bev" => Some(crate::model::vehicle::DriveKind::Bev),
                 "fcev" => Some(crate::model::vehicle::DriveKind::Fcev),
+                "cng" => Some(crate::model::vehicle::DriveKind::Cng),
                 _ => None,
             }
             .and_then(|d| crate::model::vehicle::preset_text_for(&name, d))
             {
                 Some(t) => unix::print(t),
                 None => Err(CliError::input(format!(
-                    "unknown vehicle preset '{name}' with drive '{drive}' (allowed: {}; drive bev or fcev)",
+                    "unknown vehicle preset '{name}' with drive '{drive}' (allowed: {}; drive bev, fcev or cng)",
                     crate::model::vehicle::PRESET_NAMES.join(", ")
                 ))),
             }

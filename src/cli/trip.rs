@@ -30,7 +30,7 @@ pub struct TripArgs {
     /// A vehicle TOML file (start from `evsweep vehicle small_car`).
     #[arg(long)]
     vehicle_file: Option<PathBuf>,
-    /// Drive technology: bev or fcev (default: the vehicle's own; presets bev).
+    /// Drive technology: bev, fcev or cng (default: the vehicle's own; presets bev).
     #[arg(long, value_parser = parse_drive)]
     drive: Option<DriveKind>,
     /// Driver type: passive (6 × NEDC), standard (3 × WLTC), aggressive (2 × Artemis),
@@ -194,7 +194,8 @@ fn parse_drive(s: &str) -> Result<DriveKind, String> {
     match s {
         "bev" => Ok(DriveKind::Bev),
         "fcev" => Ok(DriveKind::Fcev),
-        _ => Err(format!("'{s}': allowed: bev, fcev")),
+        "cng" => Ok(DriveKind::Cng),
+        _ => Err(format!("'{s}': allowed: bev, fcev, cng")),
     }
 }
 
@@ -448,6 +449,50 @@ fn summary_table(c: &TripConfig, cycle: &str, s: &TripSummary) -> String {
             format!(
                 "{:.3} -> {:.3}, throughput {:.3} kWh",
                 f.buffer_soc_start, f.buffer_soc_end, f.buffer_throughput_kwh
+            ),
+        );
+    }
+    if let Some(g) = &s.cng {
+        row(
+            "CNG",
+            format!(
+                "{:.4} kg = {:.3} kg/100 km = {:.1} MJ/100 km (tank {:.0} kg)",
+                g.cng_kg, g.cng_kg_per_100km, g.fuel_mj_per_100km, g.cng_usable_kg
+            ),
+        );
+        row(
+            "engine",
+            format!(
+                "{:.3} kWh brake work, mean efficiency {:.3}, idle {:.0} s, off {:.0} s, cut-off {:.0} s",
+                g.engine_brake_kwh,
+                g.engine_mean_efficiency,
+                g.engine_idle_s,
+                g.engine_off_s,
+                g.fuel_cutoff_s
+            ),
+        );
+        let gears = [
+            g.gear_1_time_s,
+            g.gear_2_time_s,
+            g.gear_3_time_s,
+            g.gear_4_time_s,
+            g.gear_5_time_s,
+            g.gear_6_time_s,
+            g.gear_7_time_s,
+            g.gear_8_time_s,
+            g.gear_9_time_s,
+            g.gear_10_time_s,
+            g.gear_11_time_s,
+            g.gear_12_time_s,
+        ];
+        let used = gears.iter().rposition(|&t| t > 0.0).map_or(0, |i| i + 1);
+        let list: Vec<String> = gears[..used].iter().map(|t| format!("{t:.0}")).collect();
+        row("time in gears 1.. (s)", list.join(" "));
+        row(
+            "tank to wheel",
+            format!(
+                "{:.3} MJ/km, idle share {:.3}",
+                s.tank_to_wheel_mj_per_km, s.share_idle
             ),
         );
     }

@@ -44,6 +44,9 @@ pub enum CabinHeater {
     Ptc,
     /// Heat pump: COP linear from 1.5 at −10 °C to 3.0 at +10 °C, clamped; PTC below −15 °C.
     HeatPump,
+    /// The engine's coolant (MODEL.md §13.4, CNG drive only): the heat is
+    /// the engine's waste heat, no electrical power; the blower stays.
+    Coolant,
 }
 
 /// **Extension:** cabin climate parameters (`[cabin]`).
@@ -255,11 +258,11 @@ impl Accessories {
             out.air_conditioning_w = 0.0;
             if ambient_c < c.heating_setpoint_c {
                 let heat_w = c.ua_wpk * (c.heating_setpoint_c - ambient_c);
-                let cop = match c.heater {
-                    CabinHeater::Ptc => 1.0,
-                    CabinHeater::HeatPump => heat_pump_cop(ambient_c),
+                out.cabin_heating_w = match c.heater {
+                    CabinHeater::Ptc => heat_w,
+                    CabinHeater::HeatPump => heat_w / heat_pump_cop(ambient_c),
+                    CabinHeater::Coolant => 0.0,
                 };
-                out.cabin_heating_w = heat_w / cop;
                 out.blower_w = c.blower_kw * 1e3;
             } else if ambient_c > c.cooling_above_c {
                 let heat_w = c.ua_wpk * (ambient_c - c.cooling_setpoint_c) + c.solar_gain_kw * 1e3;

@@ -587,6 +587,7 @@ impl DataSheetFile {
             drive: DriveKind::Bev,
             fuel_cell: None,
             hydrogen: None,
+            cng: None,
             mass: MassParams {
                 driver_kg: PERSONS_KG,
                 payload_kg: PAYLOAD_KG,

@@ -254,6 +254,16 @@ pub struct DriveRecord {
     pub fc_efficiency: f64,
     /// Hydrogen flow, kg/s (FCEV; NaN otherwise).
     pub h2_flow_kgps: f64,
+    /// Engaged gear (CNG; 0 with the clutch open; NaN for other drives).
+    pub gear: f64,
+    /// Engine speed, rad/s (CNG; NaN otherwise).
+    pub engine_speed_radps: f64,
+    /// Engine brake torque, N·m (CNG; NaN otherwise).
+    pub engine_torque_nm: f64,
+    /// Fuel power (LHV), W (CNG; NaN otherwise).
+    pub fuel_power_w: f64,
+    /// CNG flow, kg/s (CNG; NaN otherwise).
+    pub fuel_flow_kgps: f64,
 }
 
 impl Default for DriveRecord {
@@ -270,6 +280,11 @@ impl Default for DriveRecord {
             fc_load_frac: f64::NAN,
             fc_efficiency: f64::NAN,
             h2_flow_kgps: f64::NAN,
+            gear: f64::NAN,
+            engine_speed_radps: f64::NAN,
+            engine_torque_nm: f64::NAN,
+            fuel_power_w: f64::NAN,
+            fuel_flow_kgps: f64::NAN,
         }
     }
 }

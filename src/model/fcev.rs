@@ -349,6 +349,7 @@ impl Drive for FcevDrive<'_> {
                 0.0
             },
             h2_flow_kgps: o.draw_h2_kg / self.dt,
+            ..DriveRecord::default()
         }
     }
 }

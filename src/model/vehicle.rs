@@ -4,8 +4,9 @@
 //!
 //! Pure: parsing takes text, never a path (the caller reads files).
 
-use super::accessories::{Accessories, AccessoryParams, CabinParams};
+use super::accessories::{Accessories, AccessoryParams, CabinHeater, CabinParams};
 use super::battery::{Battery, BatteryParams};
+use super::cng::{Cng, CngSpec};
 use super::components::{ComponentSet, RegenRule, PAPER_CHARGER_EFFICIENCY};
 use super::driveline::{Driveline, DrivelineParams};
 use super::forces::CoastDown;
@@ -202,6 +203,9 @@ pub enum DriveKind {
     Bev,
     /// Fuel-cell electric with buffer battery and hydrogen tank (§13.3).
     Fcev,
+    /// CNG combustion engine with gearbox and CNG tank (§13.4), from the
+    /// `[cng]` section.
+    Cng,
 }
 
 impl DriveKind {
@@ -210,6 +214,7 @@ impl DriveKind {
         match self {
             DriveKind::Bev => "bev",
             DriveKind::Fcev => "fcev",
+            DriveKind::Cng => "cng",
         }
     }
 
@@ -239,6 +244,12 @@ pub struct VehicleSpec {
     /// The hydrogen tank (FCEV).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hydrogen: Option<HydrogenParams>,
+    /// The CNG drive (MODEL.md §13.4): required with `drive = "cng"`, when
+    /// `[battery]`, `[motor]` and `[inverter]` are the class's BEV's (the
+    /// empty-mass rule takes the motor's rated power; nothing else of them
+    /// is used).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cng: Option<CngSpec>,
     /// Masses.
     pub mass: MassParams,
     /// Body: c_w and A (or `[road_load]`, not both).
@@ -273,9 +284,12 @@ pub struct VehicleSpec {
 pub const PRESET_NAMES: [&str; 4] = ["small_car", "big_car", "small_truck", "big_truck"];
 
 /// The TOML text of a built-in preset of class `name` with drive `drive`,
-/// as shipped in `vehicles/` (`<class>.toml`, `<class>_fcev.toml`).
+/// as shipped in `vehicles/` (`<class>.toml`, `<class>_fcev.toml`; the CNG
+/// presets are the BEV's with `vehicles/cng/<class>.toml` as `[cng]`,
+/// [`super::cng::vehicle_preset_text`]).
 pub fn preset_text_for(name: &str, drive: DriveKind) -> Option<&'static str> {
     match (name, drive) {
+        (_, DriveKind::Cng) => super::cng::vehicle_preset_text(name),
         ("small_car", DriveKind::Bev) => Some(include_str!("../../vehicles/small_car.toml")),
         ("small_truck", DriveKind::Bev) => Some(include_str!("../../vehicles/small_truck.toml")),
         ("big_car", DriveKind::Bev) => Some(include_str!("../../vehicles/big_car.toml")),
@@ -300,6 +314,8 @@ pub enum DriveParams {
     Bev,
     /// Fuel-cell electric: `Vehicle::battery` is the buffer battery.
     Fcev(Box<FuelCell>),
+    /// CNG: `Vehicle::battery` is the BEV's and unused (no traction battery).
+    Cng(Box<Cng>),
 }
 
 /// The validated tire model.
@@ -386,6 +402,25 @@ pub struct Vehicle {
     pub drive: DriveParams,
     /// The spec the vehicle was built from.
     pub spec: VehicleSpec,
+}
+
+/// The validated accessory models of a vehicle with drive `drive`, without
+/// and with the cabin-climate extension. A CNG engine's coolant heats the
+/// cabin (MODEL.md §13.4): its heater is the coolant whatever `[cabin]`
+/// names (the class's BEV heater), the blower stays.
+fn accessory_models(
+    accessories: &AccessoryParams,
+    cabin: &CabinParams,
+    drive: DriveKind,
+) -> Result<[Accessories; 2], ParamError> {
+    let mut cabin = cabin.clone();
+    if drive == DriveKind::Cng {
+        cabin.heater = CabinHeater::Coolant;
+    }
+    Ok([
+        Accessories::new(accessories, None)?,
+        Accessories::new(accessories, Some(&cabin))?,
+    ])
 }
 
 /// Linear interpolation in a table, clamped at its ends.
@@ -505,10 +540,12 @@ impl Vehicle {
         accessories: AccessoryParams,
         cabin: CabinParams,
     ) -> Result<Self, ParamError> {
-        self.accessory_models = [
-            Accessories::new(&accessories, None)?,
-            Accessories::new(&accessories, Some(&cabin))?,
-        ];
+        let kind = match self.drive {
+            DriveParams::Bev => DriveKind::Bev,
+            DriveParams::Fcev(_) => DriveKind::Fcev,
+            DriveParams::Cng(_) => DriveKind::Cng,
+        };
+        self.accessory_models = accessory_models(&accessories, &cabin, kind)?;
         self.accessories = accessories;
         self.cabin = cabin;
         Ok(self)
@@ -689,12 +726,48 @@ impl VehicleSpec {
         let battery = Battery::new(&self.battery)?;
         // The accessory models, validated now (a bad file is rejected
         // before any trip runs) and kept validated.
-        let accessory_models = [
-            Accessories::new(&self.accessories, None)?,
-            Accessories::new(&self.accessories, Some(&self.cabin))?,
-        ];
+        if self.cabin.heater == CabinHeater::Coolant && self.drive != DriveKind::Cng {
+            return Err(ParamError::new(
+                "cabin.heater",
+                "coolant",
+                "ptc or heat_pump (coolant only with drive = cng)",
+            )
+            .into());
+        }
+        let accessory_models = accessory_models(&self.accessories, &self.cabin, self.drive)?;
 
         let drive = match (self.drive, &self.fuel_cell, &self.hydrogen) {
+            (DriveKind::Cng, None, None) => match &self.cng {
+                Some(c) => {
+                    DriveParams::Cng(Box::new(Cng::new(c, &driveline).map_err(|mut e| {
+                        if !e.field.starts_with("cng.") {
+                            e.field = format!("cng.{}", e.field);
+                        }
+                        e
+                    })?))
+                }
+                None => {
+                    return Err(ParamError::new(
+                        "cng",
+                        "(missing)",
+                        "a [cng] section for drive = cng (vehicles/cng/ holds the presets')",
+                    )
+                    .into())
+                }
+            },
+            (DriveKind::Cng, _, _) => {
+                return Err(ParamError::new(
+                    "drive",
+                    "cng",
+                    "fcev where [fuel_cell] or [hydrogen] is given",
+                )
+                .into())
+            }
+            (_, _, _) if self.cng.is_some() => {
+                return Err(
+                    ParamError::new("drive", self.drive.name(), "cng where [cng] is given").into(),
+                )
+            }
             (DriveKind::Bev, None, None) => DriveParams::Bev,
             (DriveKind::Bev, _, _) => {
                 return Err(ParamError::new(
@@ -716,14 +789,24 @@ impl VehicleSpec {
                 .into())
             }
         };
-        let empty_mass_kg = self.empty_mass_at(technology_year);
-        let battery_mass_kg = battery.mass_kg;
+        let mut empty_mass_kg = self.empty_mass_at(technology_year);
+        let mut battery_mass_kg = battery.mass_kg;
         // FCEV (MODEL.md §13.3): empty mass without traction battery + FC
         // system + tank with the full usable hydrogen + buffer + persons +
         // payload (**Decision**: constant over the trip).
         let fc_mass_kg = match &drive {
             DriveParams::Bev => 0.0,
             DriveParams::Fcev(fc) => fc.system_mass_kg + fc.tank_mass_kg,
+            DriveParams::Cng(_) => {
+                // CNG (MODEL.md §13.4, Decision): the BEV's empty mass
+                // without traction battery, e-motor and inverter out,
+                // engine, gearbox and exhaust in; no battery; tank system
+                // and the full usable gas (constant over the trip).
+                let c = self.cng.as_ref().expect("a CNG drive has its spec");
+                empty_mass_kg = c.empty_mass_kg(empty_mass_kg, self.motor.rated_power_kw);
+                battery_mass_kg = 0.0;
+                c.store_mass_kg()
+            }
         };
         // The curb mass (without persons and payload).
         let curb_mass_kg = empty_mass_kg + battery_mass_kg + fc_mass_kg;
@@ -741,7 +824,11 @@ impl VehicleSpec {
                          {battery_mass_kg:.1}{} + driver {} kg)",
                         g - (mass_kg - m.payload_kg),
                         if fc_mass_kg > 0.0 {
-                            format!(" + fuel cell and tank {fc_mass_kg:.1}")
+                            let what = match self.drive {
+                                DriveKind::Cng => "CNG tank and gas",
+                                _ => "fuel cell and tank",
+                            };
+                            format!(" + {what} {fc_mass_kg:.1}")
                         } else {
                             String::new()
                         },

@@ -58,6 +58,7 @@ macro_rules! summary_fields {
     (@field f64 $name:ident) => { SummaryField::F64(|s| s.$name) };
     (@field fcev $name:ident) => { SummaryField::OptF64(|s| s.fcev.map(|f| f.$name)) };
     (@field fcevu $name:ident) => { SummaryField::OptU64(|s| s.fcev.map(|f| f.$name)) };
+    (@field cng $name:ident) => { SummaryField::OptF64(|s| s.cng.map(|f| f.$name)) };
     (@field u64 $name:ident) => { SummaryField::U64(|s| s.$name) };
     (@field str $name:ident) => { SummaryField::Str(|s| s.$name) };
     (@field status $name:ident) => { SummaryField::Str(|s| s.$name.name()) };
@@ -94,10 +95,18 @@ summary_fields! {
     fcev fc_mean_efficiency, fcev fc_idle_s, fcevu fc_starts, fcev fc_startup_h2_kg,
     fcev buffer_soc_start, fcev buffer_soc_end, fcev buffer_throughput_kwh,
     fcev h2_usable_kg,
+    // The CNG drive (MODEL.md §13.6).
+    cng cng_kg, cng cng_kg_per_100km, cng fuel_mj_per_100km, cng engine_mean_efficiency,
+    cng engine_brake_kwh, cng engine_idle_s, cng engine_off_s, cng fuel_cutoff_s,
+    cng cng_usable_kg, cng gear_1_time_s, cng gear_2_time_s, cng gear_3_time_s,
+    cng gear_4_time_s, cng gear_5_time_s, cng gear_6_time_s, cng gear_7_time_s,
+    cng gear_8_time_s, cng gear_9_time_s, cng gear_10_time_s, cng gear_11_time_s,
+    cng gear_12_time_s,
 }
 
 const KMH_PER_MPS: f64 = 3.6;
 const KW_PER_W: f64 = 1e-3;
+const RPM_PER_RADPS: f64 = 30.0 / std::f64::consts::PI;
 
 macro_rules! step_fields {
     ($($name:ident = |$r:ident| $e:expr),* $(,)?) => {
@@ -145,6 +154,11 @@ step_fields! {
     fc_load_frac = |r| r.fc_load_frac,
     fc_efficiency = |r| r.fc_efficiency,
     h2_flow_g_per_s = |r| r.h2_flow_kgps * 1e3,
+    gear = |r| r.gear,
+    engine_speed_rpm = |r| r.engine_speed_radps * RPM_PER_RADPS,
+    engine_torque_nm = |r| r.engine_torque_nm,
+    fuel_power_kw = |r| r.fuel_power_w * KW_PER_W,
+    fuel_flow_g_per_s = |r| r.fuel_flow_kgps * 1e3,
 }
 
 /// One trip's time series as the executor records it: the step indices,

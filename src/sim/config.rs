@@ -531,10 +531,11 @@ impl TripConfig {
         let ghg = self.ghg_params(match &vehicle.drive {
             DriveParams::Bev => Carrier::Electricity,
             DriveParams::Fcev(_) => Carrier::Hydrogen,
+            DriveParams::Cng(_) => Carrier::Methane,
         })?;
         // The BEV starts full; the FCEV's buffer at its target (§13.3).
         let default_start_soc = match &vehicle.drive {
-            DriveParams::Bev => vehicle.battery.soc_max,
+            DriveParams::Bev | DriveParams::Cng(_) => vehicle.battery.soc_max,
             DriveParams::Fcev(fc) => fc.soc_target,
         };
         if self.bench.is_bench() {
@@ -573,10 +574,11 @@ impl TripConfig {
             air_density_uses_temperature: self.air_density_uses_temperature,
             // The FCEV's buffer heats `none` unless a strategy other than
             // the default `auto` is named (MODEL.md §13.3).
+            // The CNG drive has no battery to heat.
             heating: match (bench, &vehicle.drive, self.heating) {
-                (true, _, _) | (_, DriveParams::Fcev(_), HeatingStrategy::Auto) => {
-                    HeatingStrategy::None
-                }
+                (true, _, _)
+                | (_, DriveParams::Fcev(_), HeatingStrategy::Auto)
+                | (_, DriveParams::Cng(_), _) => HeatingStrategy::None,
                 (false, _, h) => h,
             },
             start_soc: self.start_soc.unwrap_or(default_start_soc),

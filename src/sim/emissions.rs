@@ -9,11 +9,12 @@ use crate::model::vehicle::Vehicle;
 /// The GHG fields of the trip that ended with summary `s`: the BEV's net
 /// stored energy ΔE (§7, preheating included) recharged through the
 /// battery's η_ch and the charger; the FCEV's hydrogen corrected for the
-/// buffer's charge balance (§13.3).
+/// buffer's charge balance (§13.3); the CNG's fuel.
 pub(super) fn of_trip(v: &Vehicle, c: &Conditions, s: &TripSummary) -> GhgSummary {
-    let energy = match &s.fcev {
-        Some(f) => TripEnergy::Hydrogen { h2_kg: f.h2_kg },
-        None => TripEnergy::Battery {
+    let energy = match (&s.fcev, &s.cng) {
+        (Some(f), _) => TripEnergy::Hydrogen { h2_kg: f.h2_kg },
+        (_, Some(g)) => TripEnergy::Methane { cng_kg: g.cng_kg },
+        _ => TripEnergy::Battery {
             stored_j: s.battery_energy_kwh * 3.6e6,
             eta_charge: v.battery.eta_charge,
         },

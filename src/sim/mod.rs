@@ -19,6 +19,7 @@ mod report;
 use crate::climate::{Climate, Daylight};
 use crate::cycles::Cycle;
 use crate::model::bev::BevDrive;
+use crate::model::cng_drive::CngDrive;
 use crate::model::drive::Drive;
 use crate::model::fcev::FcevDrive;
 use crate::model::terrain::ElevationProfile;
@@ -371,6 +372,7 @@ pub fn run_trip<R: Recorder>(
             let btm = c.extensions.battery_thermal_management;
             run_trip_with(v, route, c, FcevDrive::new(v, fc, route.dt_s, btm), rec)
         }
+        DriveParams::Cng(cng) => run_trip_with(v, route, c, CngDrive::new(cng, route.dt_s), rec),
     };
     s.ghg = emissions::of_trip(v, c, &s);
     s

@@ -68,6 +68,17 @@ pub struct StepRecord {
     pub fc_efficiency: f64,
     /// Hydrogen flow, kg/s (FCEV; NaN otherwise).
     pub h2_flow_kgps: f64,
+    /// Engaged gear (CNG; 0 with the clutch open or the engine off; NaN
+    /// for other drives).
+    pub gear: f64,
+    /// Engine speed, rad/s (CNG; NaN otherwise).
+    pub engine_speed_radps: f64,
+    /// Engine brake torque, N·m (CNG; NaN otherwise).
+    pub engine_torque_nm: f64,
+    /// Fuel power (LHV), W (CNG; NaN otherwise).
+    pub fuel_power_w: f64,
+    /// CNG flow, kg/s (CNG; NaN otherwise).
+    pub fuel_flow_kgps: f64,
 }
 
 /// Receives the step records of a trip.

@@ -7,10 +7,12 @@ use super::summary::TripSummary;
 use super::{Conditions, Heat};
 use crate::model::battery::BatteryState;
 use crate::model::bev::BevDrive;
+use crate::model::cng::CngState;
+use crate::model::cng_drive::CngDrive;
 use crate::model::drive::Drive;
 use crate::model::epa;
 use crate::model::fcev::{FcevDrive, FcevState};
-use crate::sim::summary::FcevSummary;
+use crate::sim::summary::{CngSummary, FcevSummary};
 
 /// What the summary needs of a drive besides [`Drive`].
 pub(super) trait Summarize: Drive {
@@ -93,6 +95,91 @@ impl Summarize for FcevDrive<'_> {
             buffer_soc_end: s.buffer.stored_j / rated,
             buffer_throughput_kwh: s.buffer_throughput_j / 3.6e6,
             h2_usable_kg: fc.h2_usable_kg,
+        });
+    }
+}
+
+impl Summarize for CngDrive<'_> {
+    const NAME: &'static str = "cng";
+
+    /// No battery: a state at zero with no temperature.
+    fn battery_state(_: &CngState) -> BatteryState {
+        BatteryState {
+            stored_j: 0.0,
+            temp_c: f64::NAN,
+            heater_on: false,
+            max_temp_c: f64::NAN,
+        }
+    }
+
+    /// The fuel at its LHV.
+    fn spent_j(&self, lane: &Lane<CngState>, _: &Conditions, _: f64) -> f64 {
+        lane.state.used_kg * self.cng.lhv_jpkg
+    }
+
+    fn finish(&self, out: &mut TripSummary, lane: &Lane<CngState>, _: &Conditions) {
+        let s = &lane.state;
+        let cng = self.cng;
+        let acc = &lane.acc;
+        let kwh = 1.0 / 3.6e6;
+        let per_100km = |x: f64| {
+            if lane.s_pos > 0.0 {
+                x / (lane.s_pos / 1e5)
+            } else {
+                0.0
+            }
+        };
+        let fuel_j = acc.carrier;
+        // No battery: the battery fields have no value; the energy fields
+        // are tank to wheel (MODEL.md §13.6), as for the FCEV.
+        out.battery_energy_kwh = 0.0;
+        out.consumption_kwh_per_100km = per_100km(fuel_j * kwh);
+        out.usable_capacity_kwh = cng.usable_kg * cng.lhv_jpkg * kwh;
+        out.range_km = if s.used_kg > 0.0 {
+            cng.usable_kg / (s.used_kg / (lane.s_pos / 1e3))
+        } else {
+            f64::INFINITY
+        };
+        for x in [
+            &mut out.start_soc,
+            &mut out.end_soc,
+            &mut out.battery_efficiency,
+            &mut out.ac_wh_per_km,
+            &mut out.ac_kwh_per_100mi,
+            &mut out.mpge,
+            &mut out.label_mpge,
+        ] {
+            *x = f64::NAN;
+        }
+        // No recuperation: what the loop's attribution leaves over is a
+        // rounding of the split (`cost_j_per_w` is the step's own average).
+        let trac = acc.trac_air + acc.trac_roll + acc.trac_grade + acc.trac_inertia;
+        out.recuperated_kwh = 0.0;
+        out.recuperation_factor = 0.0;
+        out.traction_kwh = trac * kwh;
+        let g = s.gear_s;
+        out.cng = Some(CngSummary {
+            cng_kg: s.used_kg,
+            cng_kg_per_100km: per_100km(s.used_kg),
+            fuel_mj_per_100km: per_100km(fuel_j * 1e-6),
+            engine_mean_efficiency: crate::model::cng::Cng::mean_efficiency(s, fuel_j),
+            engine_brake_kwh: s.brake_j * kwh,
+            engine_idle_s: s.idle_s,
+            engine_off_s: s.off_s,
+            fuel_cutoff_s: s.cutoff_s,
+            cng_usable_kg: cng.usable_kg,
+            gear_1_time_s: g[0],
+            gear_2_time_s: g[1],
+            gear_3_time_s: g[2],
+            gear_4_time_s: g[3],
+            gear_5_time_s: g[4],
+            gear_6_time_s: g[5],
+            gear_7_time_s: g[6],
+            gear_8_time_s: g[7],
+            gear_9_time_s: g[8],
+            gear_10_time_s: g[9],
+            gear_11_time_s: g[10],
+            gear_12_time_s: g[11],
         });
     }
 }
@@ -200,6 +287,7 @@ pub(super) fn summarize<D: Summarize>(
             0.0
         },
         fcev: None,
+        cng: None,
         status,
         steps,
         dt_s: dt,

@@ -49,6 +49,9 @@ pub struct TripSummary {
     /// The fuel-cell drive's fields (MODEL.md §13.6), for FCEV trips.
     #[serde(flatten)]
     pub fcev: Option<FcevSummary>,
+    /// The CNG drive's fields (MODEL.md §13.6), for CNG trips.
+    #[serde(flatten)]
+    pub cng: Option<CngSummary>,
     /// How the trip ended.
     pub status: TripStatus,
     /// Steps simulated.
@@ -217,4 +220,53 @@ pub struct FcevSummary {
     pub buffer_throughput_kwh: f64,
     /// Usable hydrogen of the tank, kg.
     pub h2_usable_kg: f64,
+}
+
+/// What a CNG trip adds to the summary (MODEL.md §13.4, §13.6); its
+/// tank-to-wheel energy and idle share are the shared
+/// `tank_to_wheel_mj_per_km` and `share_idle`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CngSummary {
+    /// CNG drawn, kg.
+    pub cng_kg: f64,
+    /// CNG per 100 km, kg/100 km.
+    pub cng_kg_per_100km: f64,
+    /// Fuel energy (LHV) per 100 km, MJ/100 km.
+    pub fuel_mj_per_100km: f64,
+    /// Brake work / fuel energy over the trip (0 without fuel).
+    pub engine_mean_efficiency: f64,
+    /// Engine brake work, kWh.
+    pub engine_brake_kwh: f64,
+    /// Time idling (clutch open, engine running), s.
+    pub engine_idle_s: f64,
+    /// Time with the engine off (stop-start), s.
+    pub engine_off_s: f64,
+    /// Time on fuel cut-off, s.
+    pub fuel_cutoff_s: f64,
+    /// Usable CNG of the tank, kg.
+    pub cng_usable_kg: f64,
+    /// Time in gear 1, s (and so on; gears the box lacks 0).
+    pub gear_1_time_s: f64,
+    /// Time in gear 2, s.
+    pub gear_2_time_s: f64,
+    /// Time in gear 3, s.
+    pub gear_3_time_s: f64,
+    /// Time in gear 4, s.
+    pub gear_4_time_s: f64,
+    /// Time in gear 5, s.
+    pub gear_5_time_s: f64,
+    /// Time in gear 6, s.
+    pub gear_6_time_s: f64,
+    /// Time in gear 7, s.
+    pub gear_7_time_s: f64,
+    /// Time in gear 8, s.
+    pub gear_8_time_s: f64,
+    /// Time in gear 9, s.
+    pub gear_9_time_s: f64,
+    /// Time in gear 10, s.
+    pub gear_10_time_s: f64,
+    /// Time in gear 11, s.
+    pub gear_11_time_s: f64,
+    /// Time in gear 12, s.
+    pub gear_12_time_s: f64,
 }

@@ -97,7 +97,7 @@ pub fn choices(field: &str) -> Option<&'static [&'static str]> {
             "regional_delivery",
             "urban_delivery",
         ],
-        "drive" => &["bev", "fcev"],
+        "drive" => &["bev", "fcev", "cng"],
         "season" => &["summer", "transition", "winter"],
         "terrain" => &["flat", "hilly", "profile", "mission"],
         "profile_beyond_end" => &["repeat", "hold"],

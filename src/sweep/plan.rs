@@ -141,10 +141,9 @@ pub fn load_spec(
         }
     }
 
-    // The FCEV presets' own sections (a `drive` axis selects them).
-    for name in crate::model::vehicle::PRESET_NAMES {
-        let fcev = Some(crate::model::vehicle::DriveKind::Fcev);
-        if let Ok((table, _)) = crate::sim::config::vehicle_toml_for(name, fcev, base_dir) {
+    // The FCEV and CNG presets' own sections (a `drive` axis selects them).
+    for (name, drive) in other_drive_presets() {
+        if let Ok((table, _)) = crate::sim::config::vehicle_toml_for(name, Some(drive), base_dir) {
             known.extend(
                 vehicle_leaves(&table)
                     .into_iter()
@@ -269,7 +268,7 @@ pub fn load_spec(
                 // checked against the vehicles that have it; the FCEV
                 // presets stand in where the spec names only BEVs.
                 let top = rel.split('.').next().unwrap_or(rel);
-                let drive_section = matches!(top, "fuel_cell" | "hydrogen");
+                let drive_section = matches!(top, "fuel_cell" | "hydrogen" | "cng");
                 let mut checked = false;
                 for (_, t) in core.vehicle_tables() {
                     if let Ok((table, _)) = t {
@@ -282,13 +281,14 @@ pub fn load_spec(
                     }
                 }
                 if drive_section && !checked {
-                    let fcev = Some(crate::model::vehicle::DriveKind::Fcev);
-                    for name in crate::model::vehicle::PRESET_NAMES {
+                    for (name, drive) in other_drive_presets() {
                         if let Ok((table, _)) =
-                            crate::sim::config::vehicle_toml_for(name, fcev, base_dir)
+                            crate::sim::config::vehicle_toml_for(name, Some(drive), base_dir)
                         {
-                            check_vehicle_value(&table, rel, v)
-                                .map_err(|m| value_err(context, path, span, m))?;
+                            if table.contains_key(top) {
+                                check_vehicle_value(&table, rel, v)
+                                    .map_err(|m| value_err(context, path, span, m))?;
+                            }
                         }
                     }
                 }
@@ -549,4 +549,13 @@ pub fn expand_report(plan: &Plan, first: usize) -> String {
         }
     }
     s
+}
+
+/// Every preset class with each drive that has sections of its own (FCEV,
+/// CNG), whose parameters a `drive` axis brings into a sweep.
+fn other_drive_presets() -> impl Iterator<Item = (&'static str, crate::model::vehicle::DriveKind)> {
+    use crate::model::vehicle::{DriveKind, PRESET_NAMES};
+    [DriveKind::Fcev, DriveKind::Cng]
+        .into_iter()
+        .flat_map(|d| PRESET_NAMES.into_iter().map(move |n| (n, d)))
 }

@@ -264,7 +264,7 @@ impl Core {
             // (`fuel_cell.*`, `hydrogen.*`) apply to the cells of that drive.
             let has_section = |t: &toml::Table, p: &str| {
                 let top = p.split('.').next().unwrap_or(p);
-                !matches!(top, "fuel_cell" | "hydrogen") || t.contains_key(top)
+                !matches!(top, "fuel_cell" | "hydrogen" | "cng") || t.contains_key(top)
             };
             let mut table = table;
             let axis_overrides = self.roles.iter().zip(&cell.axes).filter_map(|(r, v)| {

@@ -356,6 +356,11 @@ pub(in crate::sim) fn lane_step<D: Drive, R: Recorder, const SHARED: bool>(
                 fc_load_frac: dr.fc_load_frac,
                 fc_efficiency: dr.fc_efficiency,
                 h2_flow_kgps: dr.h2_flow_kgps,
+                gear: dr.gear,
+                engine_speed_radps: dr.engine_speed_radps,
+                engine_torque_nm: dr.engine_torque_nm,
+                fuel_power_w: dr.fuel_power_w,
+                fuel_flow_kgps: dr.fuel_flow_kgps,
             });
         }
     }

@@ -1,0 +1,212 @@
+//! The CNG drive behind the step loop's [`Drive`] interface (MODEL.md
+//! §13.1, §13.4): the engine, gearbox and tank of [`super::cng`].
+//!
+//! - Its only limit is the largest wheel power over the gears at full load
+//!   ([`Cng::max_wheel_power_w`]); its slack is `(P_max − P_wheel)/P_max`
+//!   where the step is within it (and `(P_max − P_wheel)/P_wheel` beyond,
+//!   so that it stays finite where no gear may turn, `P_max = 0`).
+//! - No recuperation: all negative wheel power is dissipated (engine drag
+//!   and brakes, `friction_brake_w = −P_wheel`).
+//! - The DC loads the loop hands it (§8 accessories; the cabin heater is
+//!   the coolant's with the cabin-climate extension, see
+//!   [`super::accessories::CabinHeater::Coolant`]) run through the
+//!   alternator at `η_alt`.
+//! - No battery: the battery draws are zero and there is nothing to heat.
+//!
+//! Carrier split (§12, §13.1): the loop charges traction and loads at the
+//! step's `cost_j_per_w` per DC watt. The engine's fuel splits in
+//! proportion to the shaft powers (traction `P_t`, loads `p_load/η_alt`),
+//! so the drive reports its traction as the DC watts that would cost the
+//! same shaft power, `drive_dc_w = η_alt·P_t` (**Decision**: then
+//! `cost_j_per_w·(drive_dc_w + p_load)` is the step's fuel net of idling,
+//! split as the shaft powers are). The idling engine's own friction is
+//! `idle_j`; fuel cut-off steps cost nothing.
+
+use super::cng::{Cng, CngPoint, CngState};
+use super::drive::{
+    Departure, Drive, DriveRecord, StartDraw, StepInput, StepOutput, StoreEmpty, Wheel, WheelSlope,
+};
+
+/// The CNG drive of one vehicle at one step.
+#[derive(Debug, Clone, Copy)]
+pub struct CngDrive<'a> {
+    /// Engine, gearbox, tank.
+    pub cng: &'a Cng,
+    /// Step, s.
+    dt: f64,
+}
+
+/// A CNG step's limits: the auxiliaries' shaft power.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CngLimits {
+    /// The DC loads at the shaft, `p_load/η_alt`, W.
+    pub aux_w: f64,
+}
+
+/// The CNG drive's one limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CngBound {
+    /// The largest wheel power over the gears at full load.
+    WheelPower,
+}
+
+impl<'a> CngDrive<'a> {
+    /// The drive `cng` at step `dt_s`.
+    pub fn new(cng: &'a Cng, dt_s: f64) -> Self {
+        Self { cng, dt: dt_s }
+    }
+
+    /// The largest wheel power over the gears for the point `e` of `w`, W
+    /// (from the point where the shift rule found it, else evaluated).
+    #[inline]
+    fn max_wheel_w(&self, w: &Wheel, e: &CngPoint) -> f64 {
+        if e.max_wheel_w.is_nan() {
+            let wheel = w.v_avg / self.cng.wheel_radius_m;
+            self.cng.driveline_efficiency
+                * self
+                    .cng
+                    .gearbox
+                    .max_traction_w(&self.cng.engine, wheel, e.aux_w)
+        } else {
+            e.max_wheel_w
+        }
+    }
+}
+
+impl Drive for CngDrive<'_> {
+    type State = CngState;
+    type Limits = CngLimits;
+    type Eval = CngPoint;
+    type Out = CngPoint;
+    type Bound = CngBound;
+
+    const DRIVE_BOUNDS: &'static [CngBound] = &[CngBound::WheelPower];
+    const ALL_BOUNDS: &'static [CngBound] = &[CngBound::WheelPower];
+
+    /// A full tank; departure takes nothing (the engine starts warm:
+    /// MODEL.md §13.4 has no cold-start model).
+    fn start(&self, _: &Departure) -> (CngState, StartDraw) {
+        (CngState::default(), StartDraw::default())
+    }
+
+    #[inline(always)]
+    fn heater_w(&self, _: &CngState) -> f64 {
+        0.0
+    }
+
+    fn unlimited(&self) -> CngLimits {
+        CngLimits { aux_w: 0.0 }
+    }
+
+    #[inline(always)]
+    fn limits(&self, _: &CngState, p_load_w: f64) -> CngLimits {
+        CngLimits {
+            aux_w: self.cng.aux_shaft_w(p_load_w),
+        }
+    }
+
+    #[inline(always)]
+    fn eval<const SHARED: bool>(&self, w: &Wheel, lim: &CngLimits) -> (CngPoint, bool) {
+        let e = self.cng.point(w.p_wheel, w.v_avg, lim.aux_w, w.v_avg > 0.0);
+        (e, e.feasible)
+    }
+
+    #[inline(always)]
+    fn within_drive(&self, _: &Wheel, e: &CngPoint) -> bool {
+        e.feasible
+    }
+
+    #[inline(always)]
+    fn dc_w(e: &CngPoint) -> f64 {
+        e.traction_w
+    }
+
+    #[inline(always)]
+    fn stores_allow(&self, _: &CngLimits, _: f64) -> bool {
+        true
+    }
+
+    /// A step found under other loads is not this one: the loads decide
+    /// the engine's torque (the tank has no limit besides running empty).
+    #[inline(always)]
+    fn shared_holds(&self, lim: &CngLimits, out: &CngPoint, _: f64, _: f64) -> bool {
+        out.aux_w == lim.aux_w
+    }
+
+    #[inline(always)]
+    fn out(e: &CngPoint) -> CngPoint {
+        *e
+    }
+
+    #[inline]
+    fn slack(&self, w: &Wheel, e: &CngPoint, _: &CngLimits, _: CngBound) -> f64 {
+        if w.p_wheel <= 0.0 {
+            return 1.0;
+        }
+        let p_max = self.max_wheel_w(w, e);
+        (p_max - w.p_wheel) / p_max.max(w.p_wheel)
+    }
+
+    /// No closed form (the largest power over the gears has kinks where
+    /// the best gear changes): the search brackets.
+    #[inline(always)]
+    fn slack_slope(&self, _: &Wheel, _: &CngPoint, _: CngBound, _: &WheelSlope) -> Option<f64> {
+        None
+    }
+
+    fn max_wheel_power_w(&self, _: &CngState, v_avg_mps: f64, p_load_w: f64) -> f64 {
+        self.cng.max_wheel_power_w(v_avg_mps, p_load_w)
+    }
+
+    #[inline(always)]
+    fn step(
+        &self,
+        s: &CngState,
+        _: &CngLimits,
+        out: &CngPoint,
+        input: &StepInput,
+    ) -> (CngState, StepOutput, Option<StoreEmpty>) {
+        let (next, st) = self.cng.account(s, out, input.p_wheel_w, self.dt);
+        // The traction's DC equivalent (module docs, Decision).
+        let drive_dc_w = out.traction_w * self.cng.alternator_efficiency;
+        let p_dc = drive_dc_w + input.aux_w;
+        let net = st.carrier_j - st.idle_j;
+        let o = StepOutput {
+            draw_battery_j: 0.0,
+            draw_h2_kg: 0.0,
+            draw_cng_kg: st.draw_cng_kg,
+            carrier_j: st.carrier_j,
+            idle_j: st.idle_j,
+            cost_j_per_w: if p_dc > 0.0 { net / p_dc } else { 0.0 },
+            battery_w: 0.0,
+            battery_heat_w: 0.0,
+            waste_heat_w: st.waste_heat_w,
+            cooling_w: 0.0,
+            drive_dc_w,
+            friction_brake_w: st.friction_brake_w,
+        };
+        let empty = st.store_empty.then_some(StoreEmpty::Tank);
+        (next, o, empty)
+    }
+
+    fn record(
+        &self,
+        _: &CngState,
+        _: &CngLimits,
+        e: &CngPoint,
+        _: &CngState,
+        o: &StepOutput,
+    ) -> DriveRecord {
+        DriveRecord {
+            battery_c: f64::NAN,
+            voltage_norm: f64::NAN,
+            soc: f64::NAN,
+            gear: f64::from(e.gear),
+            engine_speed_radps: e.engine_speed_radps,
+            engine_torque_nm: e.engine_torque_nm,
+            fuel_power_w: e.fuel_power_w,
+            fuel_flow_kgps: o.draw_cng_kg / self.dt,
+            ..DriveRecord::default()
+        }
+    }
+}
