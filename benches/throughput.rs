@@ -71,6 +71,25 @@ fn trip_fixed_heating<const TRUCK: bool>(bencher: Bencher, driver: Driver) {
         .bench(|| run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord));
 }
 
+/// One CNG trip (MODEL.md §13.4) through the same step loop: winter, flat,
+/// heating none (no battery); compare with `trip_fixed_heating` per
+/// vehicle-second (goal: within 1.5× of the BEV's).
+#[divan::bench(args = DRIVERS, consts = [false, true])]
+fn trip_cng<const TRUCK: bool>(bencher: Bencher, driver: Driver) {
+    let c = TripConfig {
+        vehicle: vehicle(TRUCK).into(),
+        driver,
+        season: Season::Winter,
+        terrain: TerrainKind::Flat,
+        drive: Some(evsweep::model::vehicle::DriveKind::Cng),
+        ..TripConfig::default()
+    };
+    let t = c.resolve(root(), None).expect("bench trip resolves");
+    bencher
+        .counter(ItemsCount::new(t.route.steps()))
+        .bench(|| run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord));
+}
+
 /// One trip on a route the per-thread memos have not kept (the passive car,
 /// 15 January, flat, preheat): eight departure hours in turn, more than the
 /// memos hold, so every trip builds its per-step series and tire series, as

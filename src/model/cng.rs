@@ -369,11 +369,17 @@ pub struct CngStep {
 }
 
 impl Cng {
-    /// Validates `spec`; `driveline` gives the efficiency and wheel radius
+    /// Validates `spec` (errors name the field as in a vehicle file,
+    /// `cng.engine.max_torque_nm`); `driveline` gives the efficiency and wheel radius
     /// (its ratios are the BEV's and not used: the gearbox replaces the main stage).
     pub fn new(spec: &CngSpec, driveline: &Driveline) -> Result<Self, ParamError> {
-        let engine = Engine::new(&spec.engine)?;
-        let gearbox = Gearbox::new(&spec.gearbox, &engine)?;
+        // Named as in the vehicle file: `cng.engine.*`, `cng.gearbox.*`.
+        let in_cng = |mut e: ParamError| {
+            e.field = format!("cng.{}", e.field);
+            e
+        };
+        let engine = Engine::new(&spec.engine).map_err(in_cng)?;
+        let gearbox = Gearbox::new(&spec.gearbox, &engine).map_err(in_cng)?;
         check(
             "alternator_efficiency",
             spec.alternator_efficiency,

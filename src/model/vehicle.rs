@@ -738,14 +738,7 @@ impl VehicleSpec {
 
         let drive = match (self.drive, &self.fuel_cell, &self.hydrogen) {
             (DriveKind::Cng, None, None) => match &self.cng {
-                Some(c) => {
-                    DriveParams::Cng(Box::new(Cng::new(c, &driveline).map_err(|mut e| {
-                        if !e.field.starts_with("cng.") {
-                            e.field = format!("cng.{}", e.field);
-                        }
-                        e
-                    })?))
-                }
+                Some(c) => DriveParams::Cng(Box::new(Cng::new(c, &driveline)?)),
                 None => {
                     return Err(ParamError::new(
                         "cng",

@@ -337,6 +337,11 @@ fn check_vehicle_text(
     } else {
         toml::from_str::<VehicleSpec>(text).map_err(toml_error)?
     };
+    if let Some(c) = &spec.cng {
+        // The CNG drive's fields, located in the file (MODEL.md §13.4).
+        let d = crate::model::driveline::Driveline::new(&spec.driveline).map_err(located)?;
+        crate::model::cng::Cng::new(c, &d).map_err(located)?;
+    }
     spec.check_road_load().map_err(located)
 }
 
