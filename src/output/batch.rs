@@ -165,8 +165,8 @@ step_fields! {
 /// `time_s` and the [`STEP_COLUMNS`], already narrowed to `f32` in output
 /// units, one contiguous column each. Recording converts each step once and
 /// stores it where the batch will read it, so building a batch copies whole
-/// columns instead of transposing records, and a step takes 116 bytes
-/// instead of a [`StepRecord`]'s 216. With an interval ([`Self::every`]) it
+/// columns instead of transposing records, and a step takes 152 bytes
+/// instead of a [`StepRecord`]'s 288. With an interval ([`Self::every`]) it
 /// keeps only the steps [`timeseries_batch`] would keep at that interval, so
 /// a decimated series costs neither the conversion nor the memory of the
 /// steps it drops.

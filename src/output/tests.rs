@@ -176,7 +176,7 @@ fn summary_schema_types_units_and_nulls() {
     assert_eq!(dict_str(&b, "status", 1), None);
     assert_eq!(b.column_by_name("steps").unwrap().null_count(), 1);
     // Every summary field of the failed row is null, of the good one (a
-    // BEV) set but the FCEV's own fields, which are null.
+    // BEV) set but the FCEV's and the CNG drive's own fields, which are null.
     let fcev = [
         "h2_kg",
         "h2_kg_uncorrected",
@@ -193,9 +193,25 @@ fn summary_schema_types_units_and_nulls() {
         "buffer_throughput_kwh",
         "h2_usable_kg",
     ];
+    let cng_own = |n: &str| {
+        n.starts_with("gear_")
+            || [
+                "cng_kg",
+                "cng_kg_per_100km",
+                "fuel_mj_per_100km",
+                "engine_mean_efficiency",
+                "engine_brake_kwh",
+                "engine_idle_s",
+                "engine_off_s",
+                "fuel_cutoff_s",
+                "cng_usable_kg",
+            ]
+            .contains(&n)
+    };
+    assert_eq!(SUMMARY_COLUMNS.iter().filter(|n| cng_own(n)).count(), 21);
     for n in SUMMARY_COLUMNS {
         let c = b.column_by_name(n).unwrap();
-        let set = !fcev.contains(n);
+        let set = !fcev.contains(n) && !cng_own(n);
         assert!(c.is_valid(0) == set && c.is_null(1), "{n}");
     }
 }

@@ -16,7 +16,7 @@ use crate::sim::summary::{CngSummary, FcevSummary};
 
 /// What the summary needs of a drive besides [`Drive`].
 pub(super) trait Summarize: Drive {
-    /// The drive's name (`bev`, `fcev`).
+    /// The drive's name (`bev`, `fcev`, `cng`).
     const NAME: &'static str;
     /// The drive's battery in state `s` (the BEV's traction battery, the
     /// FCEV's buffer).

@@ -37,7 +37,7 @@ impl TripStatus {
 /// fields describe the drive's battery (the FCEV's buffer).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TripSummary {
-    /// The drive technology (`bev`, `fcev`).
+    /// The drive technology (`bev`, `fcev`, `cng`).
     pub drive: &'static str,
     /// Vehicle mass as simulated (persons, payload, a full tank), kg.
     pub vehicle_mass_kg: f64,
