@@ -210,3 +210,105 @@ impl Drive for CngDrive<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::cng::CngSpec;
+    use crate::model::driveline::{Driveline, DrivelineParams};
+
+    fn truck() -> Cng {
+        // The big truck's driveline (MODEL.md §13.2): η 0.85652, r 0.49 m.
+        let d = Driveline::new(&DrivelineParams {
+            differential_ratio: 2.5,
+            gearbox_ratio: 4.35,
+            bearing_efficiency: 0.98,
+            differential_efficiency: 0.92,
+            gearbox_efficiency: 0.95,
+            wheel_radius_m: 0.49,
+        })
+        .unwrap();
+        Cng::new(&CngSpec::preset("big_truck").unwrap(), &d).unwrap()
+    }
+
+    fn wheel(p_wheel: f64, v_kmh: f64) -> Wheel {
+        Wheel {
+            v_avg: v_kmh / 3.6,
+            v1: v_kmh / 3.6,
+            p_wheel,
+            ..Wheel::default()
+        }
+    }
+
+    fn input(w: &Wheel, aux_w: f64) -> StepInput {
+        StepInput {
+            p_wheel_w: w.p_wheel,
+            v_avg_mps: w.v_avg,
+            aux_w,
+            ambient_c: 10.0,
+            moving: w.v_avg > 0.0,
+        }
+    }
+
+    /// The slack is ≥ 0 exactly where the step is feasible, 0 at the
+    /// largest wheel power over the gears, and the relative distance to it.
+    #[test]
+    fn slack_and_feasibility_agree() {
+        let cng = truck();
+        let d = CngDrive::new(&cng, 1.0);
+        let lim = d.limits(&CngState::default(), 2100.0);
+        let p_max = cng.max_wheel_power_w(60.0 / 3.6, 2100.0);
+        for frac in [-0.5, 0.0, 0.2, 0.9, 0.999_999, 1.000_001, 1.5] {
+            let w = wheel(frac * p_max, 60.0);
+            let (e, ok) = d.eval::<false>(&w, &lim);
+            let g = d.slack(&w, &e, &lim, CngBound::WheelPower);
+            assert_eq!(ok, g >= 0.0, "{frac}: slack {g}");
+            if frac > 0.0 && frac <= 1.0 {
+                assert!((g - (1.0 - frac)).abs() < 1e-9, "{frac}: {g}");
+            }
+        }
+        // no gear may turn at 140 km/h: only coasting, slack −1 for driving
+        let w = wheel(1e3, 140.0);
+        let (e, ok) = d.eval::<false>(&w, &lim);
+        assert!(!ok && d.slack(&w, &e, &lim, CngBound::WheelPower) == -1.0);
+    }
+
+    /// The loop's attribution of a step, `cost_j_per_w·(drive_dc_w +
+    /// p_load) + idle_j`, is its fuel, split between traction and loads as
+    /// the shaft powers are (traction P_t, loads p_load/η_alt).
+    #[test]
+    fn step_output_splits_the_fuel_by_shaft_power() {
+        let cng = truck();
+        let d = CngDrive::new(&cng, 1.0);
+        let s = CngState::default();
+        for (p, v, load) in [
+            (80e3, 85.0, 2100.0),
+            (0.0, 0.0, 2100.0),
+            (-20e3, 50.0, 2100.0),
+        ] {
+            let lim = d.limits(&s, load);
+            let w = wheel(p, v);
+            let (e, ok) = d.eval::<false>(&w, &lim);
+            assert!(ok);
+            let (next, o, empty) = d.step(&s, &lim, &e, &input(&w, load));
+            assert!(empty.is_none());
+            let parts = o.cost_j_per_w * (o.drive_dc_w + load) + o.idle_j;
+            assert!((parts - o.carrier_j).abs() <= 1e-12 * o.carrier_j.max(1.0));
+            assert_eq!(o.draw_battery_j, 0.0);
+            assert_eq!(o.friction_brake_w, (-p).max(0.0));
+            assert!((next.used_kg * cng.lhv_jpkg - o.carrier_j).abs() < 1e-6);
+            if p > 0.0 {
+                let loads_j = o.cost_j_per_w * load;
+                let shaft_loads = load / cng.alternator_efficiency;
+                let share = shaft_loads / (e.traction_w + shaft_loads);
+                assert!((loads_j / o.carrier_j - share).abs() < 1e-12);
+            }
+        }
+        // overrun: fuel cut off, nothing to pay for the loads
+        let lim = d.limits(&s, 2100.0);
+        let w = wheel(-20e3, 50.0);
+        let (e, _) = d.eval::<false>(&w, &lim);
+        let (_, o, _) = d.step(&s, &lim, &e, &input(&w, 2100.0));
+        assert_eq!((o.carrier_j, o.cost_j_per_w), (0.0, 0.0));
+    }
+}
