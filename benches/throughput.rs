@@ -72,20 +72,37 @@ fn trip_fixed_heating<const TRUCK: bool>(bencher: Bencher, driver: Driver) {
         .bench(|| run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord));
 }
 
-/// One trip of the fuel-cell drive (MODEL.md §13.3; its heating `none`):
-/// winter, flat, the same cycles as the BEV trips above, for the
-/// FCEV-to-BEV cost per vehicle-second (goal: within 1.5×).
-#[divan::bench(args = DRIVERS, consts = [false, true])]
-fn trip_fcev<const TRUCK: bool>(bencher: Bencher, driver: Driver) {
+/// The winter, flat trip of `driver` in the small car or truck with `drive`
+/// (its default heating: `none` for the FCEV's buffer and the CNG).
+fn drive_trip(truck: bool, driver: Driver, drive: DriveKind) -> ResolvedTrip {
     let c = TripConfig {
-        vehicle: vehicle(TRUCK).into(),
-        drive: Some(DriveKind::Fcev),
+        vehicle: vehicle(truck).into(),
+        drive: Some(drive),
         driver,
         season: Season::Winter,
         terrain: TerrainKind::Flat,
         ..TripConfig::default()
     };
-    let t = c.resolve(root(), None).expect("bench trip resolves");
+    c.resolve(root(), None).expect("bench trip resolves")
+}
+
+/// One trip of the fuel-cell drive (MODEL.md §13.3; its heating `none`):
+/// winter, flat, the same cycles as the BEV trips above, for the
+/// FCEV-to-BEV cost per vehicle-second (goal: within 1.5×).
+#[divan::bench(args = DRIVERS, consts = [false, true])]
+fn trip_fcev<const TRUCK: bool>(bencher: Bencher, driver: Driver) {
+    let t = drive_trip(TRUCK, driver, DriveKind::Fcev);
+    bencher
+        .counter(ItemsCount::new(t.route.steps()))
+        .bench(|| run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord));
+}
+
+/// One CNG trip (MODEL.md §13.4) through the same step loop: winter, flat,
+/// heating none (no battery); compare with `trip_fixed_heating` per
+/// vehicle-second (goal: within 1.5× of the BEV's).
+#[divan::bench(args = DRIVERS, consts = [false, true])]
+fn trip_cng<const TRUCK: bool>(bencher: Bencher, driver: Driver) {
+    let t = drive_trip(TRUCK, driver, DriveKind::Cng);
     bencher
         .counter(ItemsCount::new(t.route.steps()))
         .bench(|| run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord));

@@ -9,6 +9,7 @@ use super::report::Summarize;
 use super::{bev, simulate_with, Conditions, Heat, Route};
 use crate::climate::Season;
 use crate::model::drive::Drive;
+use crate::model::cng_drive::CngDrive;
 use crate::model::fcev::FcevDrive;
 use crate::model::vehicle::{DriveKind, DriveParams, Vehicle};
 use std::path::Path;
@@ -30,9 +31,17 @@ fn resolve(vehicle: &str, drive: DriveKind, season: Season, hilly: bool) -> Trip
     }
 }
 
-/// `carrier = traction + loads + idle` over the whole trip, and `carrier =
-/// battery draw + hydrogen·LHV`, for the lane of `heat`.
-fn closes<D: Drive + Summarize>(v: &Vehicle, route: &Route, c: &Conditions, d: D, heat: Heat) {
+/// `carrier = traction + loads + idle` over the whole trip, and `carrier =`
+/// what the stores gave (`stores_j` of the finished lane: battery draw +
+/// hydrogen·LHV, or CNG·LHV), for the lane of `heat`.
+fn closes<D: Drive + Summarize>(
+    v: &Vehicle,
+    route: &Route,
+    c: &Conditions,
+    d: D,
+    heat: Heat,
+    stores_j: impl Fn(&Lane<D::State>) -> f64,
+) {
     let plant = Plant::new(v, route, c, d);
     let series = Series::new(v, route, c);
     let mut lane: Lane<D::State> = Lane::new(&plant, heat);
@@ -48,11 +57,7 @@ fn closes<D: Drive + Summarize>(v: &Vehicle, route: &Route, c: &Conditions, d: D
         v.name,
         a.carrier
     );
-    let lhv = match &v.drive {
-        DriveParams::Fcev(fc) => fc.lhv_jpkg,
-        DriveParams::Bev => 0.0,
-    };
-    let stores = a.dis_stored - a.into_battery + a.h2_kg * lhv;
+    let stores = stores_j(&lane);
     assert!(
         (stores - a.carrier).abs() <= TOL * scale,
         "{} {heat:?}: stores gave {stores} J, carrier {} J",
@@ -61,12 +66,17 @@ fn closes<D: Drive + Summarize>(v: &Vehicle, route: &Route, c: &Conditions, d: D
     );
 }
 
+/// The stored battery energy a lane took (departure draw included), J.
+fn battery_j<S>(l: &Lane<S>) -> f64 {
+    l.acc.dis_stored - l.acc.into_battery
+}
+
 #[test]
 fn attribution_closes_on_the_carrier_for_every_drive() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     for vehicle in ["small_car", "big_car", "small_truck", "big_truck"] {
         for (season, hilly) in [(Season::Winter, true), (Season::Summer, false)] {
-            for drive in [DriveKind::Bev, DriveKind::Fcev] {
+            for drive in [DriveKind::Bev, DriveKind::Fcev, DriveKind::Cng] {
                 let t = resolve(vehicle, drive, season, hilly)
                     .resolve(dir, None)
                     .unwrap();
@@ -74,12 +84,18 @@ fn attribution_closes_on_the_carrier_for_every_drive() {
                 match &v.drive {
                     DriveParams::Bev => {
                         for heat in [Heat::None, Heat::EnRoute, Heat::Preheat(5.0)] {
-                            closes(v, r, c, bev(v, r, c), heat);
+                            closes(v, r, c, bev(v, r, c), heat, battery_j);
                         }
                     }
                     DriveParams::Fcev(fc) => {
                         let d = FcevDrive::new(v, fc, r.dt_s, false);
-                        closes(v, r, c, d, Heat::None);
+                        closes(v, r, c, d, Heat::None, |l| {
+                            battery_j(l) + l.acc.h2_kg * fc.lhv_jpkg
+                        });
+                    }
+                    DriveParams::Cng(g) => {
+                        let d = CngDrive::new(g, r.dt_s);
+                        closes(v, r, c, d, Heat::None, |l| l.state.used_kg * g.lhv_jpkg);
                     }
                 }
             }

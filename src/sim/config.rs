@@ -337,6 +337,11 @@ fn check_vehicle_text(
     } else {
         toml::from_str::<VehicleSpec>(text).map_err(toml_error)?
     };
+    if let Some(c) = &spec.cng {
+        // The CNG drive's fields, located in the file (MODEL.md §13.4).
+        let d = crate::model::driveline::Driveline::new(&spec.driveline).map_err(located)?;
+        crate::model::cng::Cng::new(c, &d).map_err(located)?;
+    }
     spec.check_road_load().map_err(located)
 }
 
@@ -531,10 +536,11 @@ impl TripConfig {
         let ghg = self.ghg_params(match &vehicle.drive {
             DriveParams::Bev => Carrier::Electricity,
             DriveParams::Fcev(_) => Carrier::Hydrogen,
+            DriveParams::Cng(_) => Carrier::Methane,
         })?;
         // The BEV starts full; the FCEV's buffer at its target (§13.3).
         let default_start_soc = match &vehicle.drive {
-            DriveParams::Bev => vehicle.battery.soc_max,
+            DriveParams::Bev | DriveParams::Cng(_) => vehicle.battery.soc_max,
             DriveParams::Fcev(fc) => fc.soc_target,
         };
         if self.bench.is_bench() {
@@ -573,10 +579,11 @@ impl TripConfig {
             air_density_uses_temperature: self.air_density_uses_temperature,
             // The FCEV's buffer heats `none` unless a strategy other than
             // the default `auto` is named (MODEL.md §13.3).
+            // The CNG drive has no battery to heat.
             heating: match (bench, &vehicle.drive, self.heating) {
-                (true, _, _) | (_, DriveParams::Fcev(_), HeatingStrategy::Auto) => {
-                    HeatingStrategy::None
-                }
+                (true, _, _)
+                | (_, DriveParams::Fcev(_), HeatingStrategy::Auto)
+                | (_, DriveParams::Cng(_), _) => HeatingStrategy::None,
                 (false, _, h) => h,
             },
             start_soc: self.start_soc.unwrap_or(default_start_soc),

@@ -30,7 +30,6 @@ pub(in crate::sim) struct Road<'a> {
     /// `½·c_w·A·ρ` where ρ is constant (flat, no temperature correction), kg/m.
     drag_const: Option<f64>,
     /// ρ where it is constant, kg/m³.
-    rho_flat: Option<f64>,
     /// ρ where the trace-miss search starts its bracket: the flat route's,
     /// else the base altitude's at 15 °C (ISA), kg/m³ (no default figure).
     rho_coast: f64,
@@ -82,7 +81,6 @@ impl<'a> Road<'a> {
             m_frot: v.mass_kg * v.rotating_mass_factor,
             half_cda,
             drag_const: rho_flat.map(|r| half_cda * r),
-            rho_flat,
             rho_coast: rho_flat
                 .unwrap_or_else(|| air_density_kgpm3(c.base_altitude_m, 15.0, false)),
             base_alt: c.base_altitude_m,
@@ -176,13 +174,8 @@ impl<'a> Road<'a> {
     /// `sin_a`): where a trace-miss search starts its bracket.
     #[inline(always)]
     pub(in crate::sim) fn coast_accel(&self, vel: f64, c_r: f64, sin_a: f64) -> f64 {
-        let resist = drag_force_n(
-            self.cd,
-            self.area,
-            self.rho_coast,
-            vel,
-            self.wind,
-        ) + rolling_force_n(c_r, self.m, 1.0);
+        let resist = drag_force_n(self.cd, self.area, self.rho_coast, vel, self.wind)
+            + rolling_force_n(c_r, self.m, 1.0);
         -(resist + grade_force_n(self.m, sin_a)) / self.m_frot
     }
 
