@@ -10,10 +10,15 @@ export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/evsweep/target}"
 
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
+# The whole workspace: the core and the fleet projection (crates/evsweep-fleet).
 echo "== cargo clippy"
-cargo clippy --all-targets -- -D warnings
+cargo clippy --workspace --all-targets -- -D warnings
+# Builds both binaries side by side in $CARGO_TARGET_DIR/debug (the
+# integration tests run them), where `evsweep fleet` (the fleet CLI tests,
+# the reference outputs, the fleet notebook) finds evsweep-fleet. No separate
+# `cargo build`: without the dev-dependencies it resolves other features
+# and would compile the dependencies (Polars) a second time.
 echo "== cargo test"
-cargo test --all-targets
+cargo test --workspace --all-targets
 echo "== Python: reference outputs, readers, notebooks"
-cargo build --bin evsweep
 bash scripts/python-checks.sh "$CARGO_TARGET_DIR/debug/evsweep"

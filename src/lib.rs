@@ -5,7 +5,6 @@ pub mod charging;
 pub mod cli;
 pub mod climate;
 pub mod cycles;
-pub mod fleet;
 pub mod ghg;
 pub mod gsa;
 pub mod model;

@@ -2,6 +2,7 @@
 
 mod charging_cli;
 mod classes_cli;
+mod cli_conventions;
 mod common;
 mod curves_cli;
 mod faults_cli;

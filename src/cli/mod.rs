@@ -4,13 +4,18 @@
 
 mod charging;
 mod curves;
-mod fleet;
+mod docs;
+mod external;
 mod ghg;
+mod hints;
 mod sensitivity;
 mod sweep;
 mod trip;
 mod unix;
 mod vehicle;
+
+pub use external::{fleet_build_hint, FLEET_BINARY};
+pub use unix::print;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::fmt;
@@ -54,7 +59,7 @@ pub use crate::sweep::error_chain as chain;
 /// Predicts the real-world energy consumption and range of electric cars and
 /// trucks, for single trips and large sensitivity sweeps.
 #[derive(Debug, Parser)]
-#[command(name = "evsweep", version, about, long_about = None)]
+#[command(name = "evsweep", version = VERSION, about, long_about = None)]
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -85,14 +90,24 @@ enum Command {
         #[arg(long, default_value = "summary")]
         table: String,
     },
-    /// Project a fleet's energy and hourly grid demand from a finished sweep.
-    Fleet(fleet::FleetArgs),
+    /// Project a fleet's energy and hourly grid demand from a finished sweep
+    /// (runs the separate evsweep-fleet binary; `evsweep fleet --help` lists its options).
+    #[command(disable_help_flag = true)]
+    Fleet {
+        /// The arguments of evsweep-fleet: FLEET --from SWEEP_DIR [--type-approval DIR] [--out DIR] [--quiet].
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, value_hint = clap::ValueHint::AnyPath)]
+        args: Vec<std::ffi::OsString>,
+    },
     /// Simulate vehicle-years of a fleet into its 15-minute charging demand (MODEL.md §15).
     Charging(charging::ChargingArgs),
     /// Print a greenhouse-gas factor set at a technology year and the pathway intensities it gives.
     Ghg(ghg::GhgArgs),
     /// Sobol' indices (or Morris measures) of a finished sampled sweep.
     Sensitivity(sensitivity::SensitivityArgs),
+    /// Print a shell completion script (bash, zsh, fish, powershell, elvish) to stdout.
+    Completions(docs::CompletionsArgs),
+    /// Write the man pages (evsweep.1 to stdout, or every page into --out DIR).
+    Man(docs::ManArgs),
     /// Print a vehicle preset as TOML (copy it, edit it, pass it with --vehicle-file),
     /// or the complete vehicle derived from a data sheet with each value's origin.
     Vehicle {
@@ -111,30 +126,50 @@ enum Command {
     },
 }
 
+/// `--version`: the package version and, when built from a git checkout,
+/// the commit and its date (build.rs).
+pub const VERSION: &str = env!("EVSWEEP_VERSION");
+
+/// The whole command line as clap sees it, with the usage examples: what
+/// parses, `--help`, the completions and the man pages all come from this.
+pub fn command() -> clap::Command {
+    docs::with_examples(Cli::command())
+}
+
 /// Runs the command line and returns the process exit code.
 pub fn main() -> ExitCode {
     unix::install_signal_handlers();
-    let mut command = Cli::command();
+    run_command(command(), run)
+}
+
+/// Parses the command line against `command` into `T`, runs it and returns
+/// the exit code, with the manners of src/cli/unix.rs that every evsweep
+/// binary shares (`NO_COLOR`, SIGXFSZ ignored, a closed stdout or stderr is
+/// not an error): clap's errors are 2 for a usage error and 0 for
+/// `--help`/`--version`, the command's its [`CliError::code`]. The
+/// evsweep-fleet binary runs through this too.
+pub fn run_command<T: FromArgMatches>(
+    mut command: clap::Command,
+    run: impl FnOnce(T) -> Result<(), CliError>,
+) -> ExitCode {
+    unix::ignore_file_size_signal();
     if unix::no_color() {
         command = command.color(clap::ColorChoice::Never);
     }
     let parsed = command
         .try_get_matches()
-        .and_then(|mut m| Cli::from_arg_matches_mut(&mut m));
-    let cli = match parsed {
-        Ok(c) => c,
+        .and_then(|mut m| T::from_arg_matches_mut(&mut m));
+    match parsed.map(run) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
+            unix::eprint(&format!("error: {}\n", e.message));
+            ExitCode::from(e.code)
+        }
         Err(e) => {
             let code = if e.use_stderr() { 2 } else { 0 };
             // `--help` into a closed pipe is not an error either.
             let _ = e.print();
-            return ExitCode::from(code);
-        }
-    };
-    match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            unix::eprint(&format!("error: {}\n", e.message));
-            ExitCode::from(e.code)
+            ExitCode::from(code)
         }
     }
 }
@@ -151,7 +186,9 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let json = serde_json::to_string_pretty(&t).map_err(CliError::runtime)?;
             unix::print(&(json + "\n"))
         }
-        Command::Fleet(args) => fleet::run(args),
+        Command::Fleet { args } => external::run_fleet(args),
+        Command::Completions(args) => docs::completions(args),
+        Command::Man(args) => docs::man(args),
         Command::Sensitivity(args) => sensitivity::run(args),
         Command::Ghg(args) => ghg::run(args),
         Command::Charging(args) => charging::run(args),

@@ -156,6 +156,11 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
             report.bytes as f64 / 1e6,
             t0.elapsed().as_secs_f64()
         );
+        let notebook = super::hints::notebook_for(&plan.spec.name);
+        eprint!(
+            "{}",
+            super::hints::next_steps(&report.root, notebook.as_deref())
+        );
     }
     if args.timings {
         eprint!("{}", run::timings_table(&report.timings, validate));

@@ -418,6 +418,37 @@ fn summary_table(c: &TripConfig, cycle: &str, s: &TripSummary) -> String {
     let mut row = |k: &str, v: String| {
         let _ = writeln!(o, "  {k:<34} {v}");
     };
+    // What a person asks first: how far, and at what consumption. For an
+    // FCEV both are the hydrogen's (its range is the tank's; the buffer
+    // battery's net energy follows below).
+    match &s.fcev {
+        None => {
+            row(
+                "range",
+                format!(
+                    "{:.0} km (usable {:.1} kWh)",
+                    s.range_km, s.usable_capacity_kwh
+                ),
+            );
+            row(
+                "consumption",
+                format!("{:.2} kWh/100 km", s.consumption_kwh_per_100km),
+            );
+        }
+        Some(f) => {
+            row(
+                "range",
+                format!("{:.0} km (usable {:.2} kg H2)", s.range_km, f.h2_usable_kg),
+            );
+            row(
+                "consumption",
+                format!(
+                    "{:.3} kg H2/100 km = {:.2} kWh/100 km (LHV)",
+                    f.h2_kg_per_100km, f.h2_kwh_per_100km
+                ),
+            );
+        }
+    }
     row(
         "distance",
         format!("{:.2} km in {:.0} s", s.distance_km, s.duration_s),
@@ -454,17 +485,6 @@ fn summary_table(c: &TripConfig, cycle: &str, s: &TripSummary) -> String {
     row(
         "battery energy (net)",
         format!("{:.3} kWh", s.battery_energy_kwh),
-    );
-    row(
-        "consumption",
-        format!("{:.2} kWh/100 km", s.consumption_kwh_per_100km),
-    );
-    row(
-        "range",
-        format!(
-            "{:.0} km (usable {:.1} kWh)",
-            s.range_km, s.usable_capacity_kwh
-        ),
     );
     row("SoC", format!("{:.3} -> {:.3}", s.start_soc, s.end_soc));
     row(

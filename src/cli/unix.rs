@@ -27,11 +27,13 @@ extern "C" fn on_stop_signal(signal: libc::c_int) {
     STOP.request(signal);
 }
 
-/// Installs the handlers and dispositions of the module docs.
+/// Installs the SIGINT/SIGTERM handlers of the module docs (for `evsweep`,
+/// whose `run` checks [`STOP`]; the fleet binary keeps the default: its
+/// projection never looks at the flag, so Ctrl-C must end it at once).
 pub fn install_signal_handlers() {
     #[cfg(unix)]
     // SAFETY: sigaction with a zeroed (then filled) struct and a handler
-    // that only does an atomic store; signal(SIG_IGN) has no preconditions.
+    // that only does an atomic store.
     unsafe {
         let mut sa: libc::sigaction = std::mem::zeroed();
         sa.sa_sigaction = on_stop_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
@@ -40,6 +42,14 @@ pub fn install_signal_handlers() {
         for sig in [libc::SIGINT, libc::SIGTERM] {
             libc::sigaction(sig, &sa, std::ptr::null_mut());
         }
+    }
+}
+
+/// Ignores SIGXFSZ (module docs): every evsweep binary.
+pub fn ignore_file_size_signal() {
+    #[cfg(unix)]
+    // SAFETY: signal(SIG_IGN) has no preconditions.
+    unsafe {
         libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
     }
 }

@@ -19,9 +19,9 @@
 use super::compute::{GhgRate, Rates};
 use super::spec::{certification_cycle, FleetSpec, BEV};
 use super::FleetError;
-use crate::output::{Manifest, MANIFEST_FILE, SUMMARY_COLUMNS, SUMMARY_TABLE};
-use crate::sim::config::TripConfig;
-use crate::sweep::Location;
+use evsweep::output::{Manifest, MANIFEST_FILE, SUMMARY_COLUMNS, SUMMARY_TABLE};
+use evsweep::sim::config::TripConfig;
+use evsweep::sweep::Location;
 use polars::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -64,7 +64,7 @@ const FROM_NOWHERE: &str = "neither an axis nor set in its [base]";
 /// Polars would try to read anything else. Returns the number of parts.
 fn check_summary_files(sweep: &Path, dir: &Path) -> Result<usize, FleetError> {
     let io = |path: &Path, source| {
-        FleetError::Output(crate::output::OutputError::Io {
+        FleetError::Output(evsweep::output::OutputError::Io {
             path: path.to_path_buf(),
             source,
         })

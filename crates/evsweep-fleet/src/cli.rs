@@ -1,12 +1,21 @@
-//! `evsweep fleet`: the fleet and grid-demand projection over a finished sweep.
+//! `evsweep fleet` (the `evsweep-fleet` binary, which `evsweep fleet …`
+//! runs): the fleet and grid-demand projection over a finished sweep.
 
-use super::CliError;
-use crate::fleet::{run_fleet_command, FleetPaths};
-use clap::Args;
+use clap::{CommandFactory, Parser};
+use evsweep::cli::{chain, CliError};
+use evsweep_fleet::{run_fleet_command, FleetPaths};
 use std::path::PathBuf;
+use std::process::ExitCode;
 
-/// Arguments of `evsweep fleet`.
-#[derive(Debug, Args)]
+/// Projects a fleet's energy (battery and grid side, TWh/a, real world
+/// against type approval) and its hourly grid demand from a finished sweep.
+#[derive(Debug, Parser)]
+#[command(
+    name = "evsweep-fleet",
+    bin_name = "evsweep fleet",
+    version = evsweep::cli::VERSION,
+    after_help = "Example:\n  evsweep run sweeps/fleet-germany.toml\n  evsweep run sweeps/fleet-germany-type-approval.toml\n  evsweep fleet fleets/germany-2030.toml --from output/fleet-germany"
+)]
 pub struct FleetArgs {
     /// The fleet spec (TOML, e.g. fleets/germany-2030.toml).
     fleet: PathBuf,
@@ -25,9 +34,15 @@ pub struct FleetArgs {
     quiet: bool,
 }
 
-/// Runs `evsweep fleet`: bad input (the fleet file, a sweep that lacks a
-/// cell the fleet needs) is exit code 2, a failure to read or write is 1.
-pub fn run(args: FleetArgs) -> Result<(), CliError> {
+/// Parses the command line, runs the projection and returns the exit code:
+/// bad input (the fleet file, a sweep that lacks a cell the fleet needs) is
+/// 2, a failure to read or write is 1.
+pub fn main() -> ExitCode {
+    evsweep::cli::run_command(FleetArgs::command(), run)
+}
+
+/// Runs the projection.
+fn run(args: FleetArgs) -> Result<(), CliError> {
     let report = run_fleet_command(FleetPaths {
         fleet: &args.fleet,
         from: &args.from,
@@ -38,11 +53,11 @@ pub fn run(args: FleetArgs) -> Result<(), CliError> {
         if e.is_input_error() {
             CliError::input(e)
         } else {
-            CliError::runtime(super::chain(&e))
+            CliError::runtime(chain(&e))
         }
     })?;
     if !args.quiet {
-        return super::unix::print(&format!("{report}\n"));
+        return evsweep::cli::print(&format!("{report}\n"));
     }
     Ok(())
 }

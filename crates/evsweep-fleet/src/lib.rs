@@ -47,8 +47,10 @@
 //! Layers: [`spec`](FleetSpec) and the computation are pure; `cells` reads
 //! the sweep summaries with Polars (lazy Hive-partitioned scan), `write`
 //! writes the tables with the crate's arrow-rs Parquet writer
-//! ([`crate::output::encode_parquet`], then [`crate::output::write_encoded`]:
+//! ([`evsweep::output::encode_parquet`], then [`evsweep::output::write_encoded`]:
 //! temporary name, fsync, rename).
+
+#![warn(missing_docs)]
 
 mod calendar;
 mod cells;
@@ -66,8 +68,8 @@ pub use spec::{
     DRIVES, SUM_TOLERANCE, TERRAINS, TYPE_APPROVAL_CYCLES,
 };
 
-use crate::output::OutputError;
-use crate::sweep::Location;
+use evsweep::output::OutputError;
+use evsweep::sweep::Location;
 use std::fmt;
 use std::path::{Path, PathBuf};
 

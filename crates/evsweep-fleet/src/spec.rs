@@ -6,10 +6,10 @@
 //! [`FleetError::Toml`]): all of them are bad input.
 
 use super::FleetError;
-use crate::climate::Season;
-use crate::cycles::Driver;
-use crate::sim::Variant;
-use crate::sweep::{is_directory_name, Location};
+use evsweep::climate::Season;
+use evsweep::cycles::Driver;
+use evsweep::sim::Variant;
+use evsweep::sweep::{is_directory_name, Location};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::ops::Range;

@@ -82,7 +82,7 @@ fn base_fleet_parses_to_its_values() {
     assert_eq!(f.classes[0].stock, vec![(2020, 100), (2030, 300)]);
     assert_eq!(f.classes[0].total_stock(), 400);
     assert_eq!(f.classes[1].annual_km, 7300.0);
-    assert_eq!(f.variant, crate::sim::Variant::Paper2021);
+    assert_eq!(f.variant, evsweep::sim::Variant::Paper2021);
 }
 
 #[test]
@@ -92,7 +92,7 @@ fn variant_is_parsed_and_checked() {
         "climate = \"germany\"\nvariant = \"extended\"",
     ))
     .unwrap();
-    assert_eq!(f.variant, crate::sim::Variant::Extended);
+    assert_eq!(f.variant, evsweep::sim::Variant::Extended);
     let e = error_with(
         "climate = \"germany\"",
         "climate = \"germany\"\nvariant = \"paper\"",
@@ -106,7 +106,7 @@ fn variant_is_parsed_and_checked() {
 
 #[test]
 fn germany_2030_example_parses() {
-    let text = include_str!("../../fleets/germany-2030.toml");
+    let text = include_str!("../../../fleets/germany-2030.toml");
     let f = parse_fleet(text, "fleets/germany-2030.toml").unwrap();
     assert_eq!(f.name, "germany-2030");
     // Cars: 15 M in all, a third of them big; light trucks; heavy trucks a

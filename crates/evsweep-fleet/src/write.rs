@@ -1,15 +1,15 @@
 //! The three fleet tables as Arrow batches (pure) and their Parquet files
-//! (IO, through [`crate::output::write_encoded`]: temporary name, fsync,
+//! (IO, through [`evsweep::output::write_encoded`]: temporary name, fsync,
 //! rename).
 
 use super::compute::{EmissionRow, FleetTotals, HourRow, MonthRow, Projection};
 use super::spec::FleetSpec;
 use super::{FleetError, ANNUAL_FILE, EMISSIONS_FILE, HOURLY_FILE, MONTHLY_FILE, SPEC_FILE};
-use crate::output::{
-    encode_parquet, write_encoded, writer_properties_for, Compression, EncodedFile,
-};
 use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
 use arrow_schema::{Field, Schema};
+use evsweep::output::{
+    encode_parquet, write_encoded, writer_properties_for, Compression, EncodedFile,
+};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
