@@ -289,6 +289,26 @@ fn trip_prints_range_and_consumption_first() {
     assert!(rows[0].contains(" km (usable "), "{text}");
     assert!(rows[1].trim_start().starts_with("consumption "), "{text}");
     assert!(rows[1].ends_with(" kWh/100 km"), "{text}");
+    // An FCEV's are its hydrogen's: the tank's range and kg H2/100 km.
+    let out = evsweep(
+        &root(),
+        &[
+            "trip",
+            "--vehicle",
+            "small_car",
+            "--drive",
+            "fcev",
+            "--driver",
+            "passive",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    let rows: Vec<&str> = text.lines().skip(1).take(2).collect();
+    assert!(rows[0].trim_start().starts_with("range "), "{text}");
+    assert!(rows[0].ends_with(" kg H2)"), "{text}");
+    assert!(rows[1].trim_start().starts_with("consumption "), "{text}");
+    assert!(rows[1].contains(" kg H2/100 km = "), "{text}");
 }
 
 #[test]
