@@ -3,6 +3,7 @@
 mod charging_cli;
 mod charging_shards;
 mod classes_cli;
+mod cli_conventions;
 mod cng_drive;
 mod common;
 mod curves_cli;

@@ -43,7 +43,7 @@ const G_PER_MT: f64 = 1e12;
 
 /// Greenhouse gases per km of one drive's cells, weighted over drivers and terrains.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub(crate) struct GhgRate {
+pub struct GhgRate {
     /// Tank to wheel, g CO₂e/km.
     pub ttw_g_per_km: f64,
     /// Well to wheel, g CO₂e/km.
@@ -52,7 +52,7 @@ pub(crate) struct GhgRate {
 
 /// Battery-side energy per km the sweep gives the fleet.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Rates {
+pub struct Rates {
     /// kWh/km by class, stock entry (as in [`super::VehicleClass::stock`])
     /// and calendar month (0 = January), weighted over drivers and terrains.
     pub real: Vec<Vec<[f64; 12]>>,
@@ -171,7 +171,7 @@ pub struct HourRow {
 
 /// The whole projection.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Projection {
+pub struct Projection {
     /// Per class, in the fleet's order.
     pub classes: Vec<FleetTotals>,
     /// The sum.
@@ -260,7 +260,7 @@ impl Sums {
 
 /// Projects the fleet with the energy rates the sweeps give it (see the
 /// module docs for the equations).
-pub(crate) fn project(spec: &FleetSpec, rates: &Rates) -> Projection {
+pub fn project(spec: &FleetSpec, rates: &Rates) -> Projection {
     let year = spec.year;
     let year_days = f64::from(days_in_year(year));
     let eta = spec.charging.efficiency_frac();
@@ -348,7 +348,7 @@ pub(crate) fn project(spec: &FleetSpec, rates: &Rates) -> Projection {
 }
 
 /// The hourly grid demand of a year whose months take `month_grid_kwh`.
-pub(crate) fn hourly(spec: &FleetSpec, month_grid_kwh: &[f64; 12]) -> Vec<HourRow> {
+pub fn hourly(spec: &FleetSpec, month_grid_kwh: &[f64; 12]) -> Vec<HourRow> {
     let year = spec.year;
     let mut rows = Vec::with_capacity(24 * days_in_year(year) as usize);
     let mut day_of_year = 0u32;

@@ -16,12 +16,12 @@
 //! shortest form (`2030`, `0.95`), so an integer axis matches an integer
 //! year whichever type Parquet or the Hive path gave it.
 
-use super::compute::{GhgRate, Rates};
-use super::spec::{certification_cycle, FleetSpec, BEV};
 use super::FleetError;
-use crate::output::{Manifest, MANIFEST_FILE, SUMMARY_COLUMNS, SUMMARY_TABLE};
-use crate::sim::config::TripConfig;
-use crate::sweep::Location;
+use evsweep::fleet::compute::{GhgRate, Rates};
+use evsweep::fleet::{certification_cycle, FleetSpec, BEV};
+use evsweep::output::{Manifest, MANIFEST_FILE, SUMMARY_COLUMNS, SUMMARY_TABLE};
+use evsweep::sim::config::TripConfig;
+use evsweep::sweep::Location;
 use polars::prelude::*;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -64,7 +64,7 @@ const FROM_NOWHERE: &str = "neither an axis nor set in its [base]";
 /// Polars would try to read anything else. Returns the number of parts.
 fn check_summary_files(sweep: &Path, dir: &Path) -> Result<usize, FleetError> {
     let io = |path: &Path, source| {
-        FleetError::Output(crate::output::OutputError::Io {
+        FleetError::Output(evsweep::output::OutputError::Io {
             path: path.to_path_buf(),
             source,
         })
@@ -163,9 +163,9 @@ impl SweepCells {
             .collect();
         let dir = sweep.join(SUMMARY_TABLE);
         check_summary_files(sweep, &dir)?;
-        let pl = |source| FleetError::Polars {
+        let pl = |source: PolarsError| FleetError::Polars {
             sweep: sweep.to_path_buf(),
-            source,
+            message: source.to_string(),
         };
         let args = ScanArgsParquet {
             // Without polars' date features the Hive scan must not try to
