@@ -11,22 +11,23 @@ bin="$1"
 out="$2"
 cd "$(dirname "$0")/.."
 
-# Each line is one evsweep command; a rerun of the same spec rewrites its
-# output from scratch, so the script is idempotent.
-"$bin" run sweeps/paper-2021.toml --out "$out" --quiet
-"$bin" run sweeps/variants.toml --out "$out" --quiet
-"$bin" run sweeps/type-approval.toml --out "$out" --quiet
-"$bin" run sweeps/classes.toml --out "$out" --quiet
+# Each line is one evsweep command; `--force` replaces an output left by an
+# earlier version of the same spec (these are derived data), so the script
+# is idempotent also after a spec changes.
+"$bin" run sweeps/paper-2021.toml --out "$out" --quiet --force
+"$bin" run sweeps/variants.toml --out "$out" --quiet --force
+"$bin" run sweeps/type-approval.toml --out "$out" --quiet --force
+"$bin" run sweeps/classes.toml --out "$out" --quiet --force
 for vehicle in small_car small_truck; do
     "$bin" curves "$vehicle" --out "$out/curves/$vehicle" > /dev/null
 done
 # The fleet projection over its real-world and type-approval sweeps.
-"$bin" run sweeps/fleet-germany.toml --out "$out" --quiet
-"$bin" run sweeps/fleet-germany-type-approval.toml --out "$out" --quiet
+"$bin" run sweeps/fleet-germany.toml --out "$out" --quiet --force
+"$bin" run sweeps/fleet-germany-type-approval.toml --out "$out" --quiet --force
 "$bin" fleet fleets/germany-2030.toml --from "$out/fleet-germany" --quiet
-"$bin" charging charging/germany-2030.toml --out "$out" --vehicles-per-class 12 --quiet
+"$bin" charging charging/germany-2030.toml --out "$out" --vehicles-per-class 12 --quiet --force
 # The drive-technology comparison (notebooks/drives.ipynb).
-"$bin" run sweeps/drives.toml --out "$out" --quiet
+"$bin" run sweeps/drives.toml --out "$out" --quiet --force
 # The sensitivity study at test size, and its Sobol' indices.
-"$bin" run sweeps/sensitivity-quick.toml --out "$out" --quiet
+"$bin" run sweeps/sensitivity-quick.toml --out "$out" --quiet --force
 "$bin" sensitivity "$out/sensitivity-quick" --quiet
