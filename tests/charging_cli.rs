@@ -352,3 +352,33 @@ fn bad_charging_input_exits_2_naming_file_line_and_field() {
         "{err}"
     );
 }
+
+/// The library's progress callback (the CLI's bar): after every chunk, the
+/// vehicle-years done rise to the shard's total, 2 classes × 1 vehicle × 4
+/// strategies of the worked example.
+#[test]
+fn progress_counts_up_to_every_vehicle_year() {
+    use evsweep::charging::{Options, Progress};
+    use std::sync::{Arc, Mutex};
+    let dir = tempfile::tempdir().unwrap();
+    let spec = spec(dir.path(), "");
+    let seen = Arc::new(Mutex::new(Vec::new()));
+    let log = Arc::clone(&seen);
+    let opts = Options {
+        out: dir.path().join("out"),
+        threads: Some(1),
+        vehicles_per_class: Some(1),
+        progress: Some(Progress(Arc::new(move |done, total| {
+            log.lock().unwrap().push((done, total));
+        }))),
+        ..Options::default()
+    };
+    evsweep::charging::run(&spec, &opts).unwrap();
+    let seen = seen.lock().unwrap();
+    assert!(!seen.is_empty());
+    assert!(
+        seen.windows(2).all(|w| w[0].0 < w[1].0 && w[0].1 == w[1].1),
+        "{seen:?}"
+    );
+    assert_eq!(*seen.last().unwrap(), (8, 8), "{seen:?}");
+}

@@ -35,7 +35,7 @@ pub mod write;
 pub mod year;
 
 pub use reduce::check_shards;
-pub use run::{run, Options, Report, ScenarioSummary};
+pub use run::{run, Options, Progress, Report, ScenarioSummary};
 pub use shards::ShardReport;
 
 use std::path::PathBuf;

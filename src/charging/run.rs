@@ -50,6 +50,19 @@ pub struct Options {
     pub merge: bool,
     /// Stop between chunks when this is set.
     pub stop: Option<&'static StopFlag>,
+    /// Called after each chunk with the vehicle-years done and in all of
+    /// this shard (resumed chunks counted as done).
+    pub progress: Option<Progress>,
+}
+
+/// A progress callback: `(done, total)` vehicle-years of the shard.
+#[derive(Clone)]
+pub struct Progress(pub std::sync::Arc<dyn Fn(u64, u64) + Send + Sync>);
+
+impl std::fmt::Debug for Progress {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Progress(..)")
+    }
 }
 
 impl Default for Options {
@@ -63,6 +76,7 @@ impl Default for Options {
             force: false,
             merge: false,
             stop: None,
+            progress: None,
         }
     }
 }

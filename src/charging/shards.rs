@@ -137,6 +137,8 @@ pub(super) fn run_shard(
     let todo: Vec<u64> = (0..chunks)
         .filter(|c| !status.chunks_done.contains_key(c))
         .collect();
+    // Vehicle-years of the chunks a resumed run finds done.
+    let done: u64 = status.chunks_done.values().map(|r| r.cells).sum();
     for chunk in todo {
         if stop().is_some() {
             break;
@@ -175,6 +177,9 @@ pub(super) fn run_shard(
             break;
         }
         report.simulated += vs.len() as u64;
+        if let Some(p) = &opts.progress {
+            (p.0)(done + report.simulated, report.cells);
+        }
     }
     status.timings.total_s += started.elapsed().as_secs_f64();
     let ended = close_shard(

@@ -3,10 +3,13 @@
 
 use super::sweep::ShardArgs;
 use super::CliError;
-use crate::charging::{self, Options, Report};
+use crate::charging::{self, Options, Progress, Report};
 use crate::sweep::parse_shard;
 use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// Arguments of `evsweep charging`.
 #[derive(Debug, Args)]
@@ -40,6 +43,17 @@ pub fn run(a: ChargingArgs) -> Result<(), CliError> {
     if a.threads == Some(0) {
         return Err(CliError::input("--threads must be at least 1"));
     }
+    // A bar on a terminal, nothing otherwise (the end line says what ran).
+    let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+        b.set_style(
+            ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} vehicle-years  {per_sec}  ETA {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    });
     let opts = Options {
         out: a.out,
         threads: a.threads,
@@ -49,8 +63,18 @@ pub fn run(a: ChargingArgs) -> Result<(), CliError> {
         force: a.shards.force,
         merge: a.merge,
         stop: Some(&super::unix::STOP),
+        progress: bar.clone().map(|b| {
+            Progress(Arc::new(move |done, total| {
+                b.set_length(total);
+                b.set_position(done);
+            }))
+        }),
     };
-    let report = charging::run(&a.spec, &opts).map_err(|e| CliError {
+    let report = charging::run(&a.spec, &opts);
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let report = report.map_err(|e| CliError {
         code: e.exit_code(),
         message: super::chain(&e),
     })?;
