@@ -15,13 +15,11 @@ use arrow_array::cast::AsArray;
 use arrow_array::types::{Float32Type, Float64Type, Int32Type, Int64Type, UInt32Type, UInt64Type};
 use arrow_array::{Array, ArrayRef};
 use arrow_schema::DataType;
-use evsweep::climate::Season;
-use evsweep::cycles::Driver;
-use evsweep::sim::config::{TerrainKind, TripConfig};
-use evsweep::sim::record::NoRecord;
-use evsweep::sim::{run_trip, HeatingStrategy, Variant};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use std::path::{Path, PathBuf};
+
+#[path = "common/trip_set.rs"]
+mod trip_set;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -33,42 +31,12 @@ fn main() {
 }
 
 fn trips() {
-    let heatings = [
-        HeatingStrategy::Auto,
-        HeatingStrategy::None,
-        HeatingStrategy::Preheat,
-        HeatingStrategy::EnRoute,
-        HeatingStrategy::Optimal,
-    ];
-    for variant in [Variant::Paper2021, Variant::Extended] {
-        for vehicle in ["small_car", "small_truck"] {
-            for driver in [Driver::Passive, Driver::Standard, Driver::Aggressive] {
-                for season in Season::ALL {
-                    for terrain in [TerrainKind::Flat, TerrainKind::Hilly] {
-                        for heating in heatings {
-                            let c = TripConfig {
-                                vehicle: vehicle.into(),
-                                driver,
-                                season,
-                                terrain,
-                                heating,
-                                variant,
-                                ..TripConfig::default()
-                            };
-                            let t = c.resolve(Path::new("."), None).expect("cell resolves");
-                            let s = run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord);
-                            println!(
-                                "{} {vehicle} {driver:?} {season:?} {terrain:?} {}\t{}",
-                                variant.name(),
-                                heating.name(),
-                                serde_json::to_string(&s).expect("summary serializes")
-                            );
-                        }
-                    }
-                }
-            }
-        }
-    }
+    trip_set::for_each_trip(|label, s| {
+        println!(
+            "{label}\t{}",
+            serde_json::to_string(s).expect("summary serializes")
+        );
+    });
 }
 
 fn files(dir: &Path, out: &mut Vec<PathBuf>) {

@@ -20,8 +20,11 @@ use evsweep::climate::Season;
 use evsweep::cycles::Driver;
 use evsweep::sim::config::{ResolvedTrip, TerrainKind, TripConfig};
 use evsweep::sim::record::NoRecord;
-use evsweep::sim::{run_trip, HeatingStrategy, Variant};
+use evsweep::sim::{run_trip, HeatingStrategy};
 use std::path::Path;
+
+#[path = "common/trip_set.rs"]
+mod trip_set;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -80,49 +83,19 @@ fn winter_trip(
 }
 
 fn compare() {
-    let heatings = [
-        HeatingStrategy::Auto,
-        HeatingStrategy::None,
-        HeatingStrategy::Preheat,
-        HeatingStrategy::EnRoute,
-        HeatingStrategy::Optimal,
-    ];
-    for variant in [Variant::Paper2021, Variant::Extended] {
-        for vehicle in ["small_car", "small_truck"] {
-            for driver in [Driver::Passive, Driver::Standard, Driver::Aggressive] {
-                for season in Season::ALL {
-                    for terrain in [TerrainKind::Flat, TerrainKind::Hilly] {
-                        for heating in heatings {
-                            let c = TripConfig {
-                                vehicle: vehicle.into(),
-                                driver,
-                                season,
-                                terrain,
-                                heating,
-                                variant,
-                                ..TripConfig::default()
-                            };
-                            let t = c.resolve(Path::new("."), None).expect("cell resolves");
-                            let s = run_trip(&t.vehicle, &t.route, &t.conditions, &mut NoRecord);
-                            println!(
-                                "{} {vehicle} {driver:?} {season:?} {terrain:?} {} {:?} {} {:e} {:e} {:e} {:e} {:e} {}",
-                                variant.name(),
-                                heating.name(),
-                                s.status,
-                                s.heating_strategy,
-                                s.battery_energy_kwh,
-                                s.recuperated_kwh,
-                                s.distance_km,
-                                s.max_battery_c,
-                                s.share_air,
-                                s.trace_miss_steps,
-                            );
-                        }
-                    }
-                }
-            }
-        }
-    }
+    trip_set::for_each_trip(|label, s| {
+        println!(
+            "{label} {:?} {} {:e} {:e} {:e} {:e} {:e} {}",
+            s.status,
+            s.heating_strategy,
+            s.battery_energy_kwh,
+            s.recuperated_kwh,
+            s.distance_km,
+            s.max_battery_c,
+            s.share_air,
+            s.trace_miss_steps,
+        );
+    });
 }
 
 fn time(reps: usize) {
