@@ -37,10 +37,23 @@ pub(crate) fn first_day_of_month(month: u32) -> u32 {
 /// start of the month plus half its length, e.g. 16 January 12:00 and
 /// 15 February 00:00 (MODEL.md §9).
 pub(crate) fn month_middle_s(m: usize) -> f64 {
-    let month = m as u32 + 1;
-    let start_days = f64::from(first_day_of_month(month) - 1);
-    (start_days + 0.5 * f64::from(days_in_month(month))) * DAY_S
+    MONTH_MIDDLE_S[m]
 }
+
+/// [`month_middle_s`] of every month, computed at compile time: the monthly
+/// interpolation runs per step of a route, and a table keeps its lookup
+/// independent of how the optimiser treats the calendar arithmetic.
+const MONTH_MIDDLE_S: [f64; 12] = {
+    let mut out = [0.0; 12];
+    let mut start_days = 0u32;
+    let mut m = 0;
+    while m < 12 {
+        out[m] = (start_days as f64 + 0.5 * DAYS_IN_MONTH[m] as f64) * DAY_S;
+        start_days += DAYS_IN_MONTH[m];
+        m += 1;
+    }
+    out
+};
 
 /// Weekday of a 2021 day of year, 0 = Monday … 6 = Sunday.
 /// 1 January 2021 was a Friday (4).
@@ -93,6 +106,14 @@ mod tests {
         assert_eq!(month_middle_s(0), 15.5 * DAY_S);
         assert_eq!(month_middle_s(1), 45.0 * DAY_S);
         assert_eq!(month_middle_s(11), (334.0 + 15.5) * DAY_S);
+        // The compile-time table is the start of the month plus half its
+        // length, bit for bit, for every month.
+        for m in 0..12 {
+            let month = m as u32 + 1;
+            let start = f64::from(first_day_of_month(month) - 1);
+            let formula = (start + 0.5 * f64::from(days_in_month(month))) * DAY_S;
+            assert_eq!(month_middle_s(m).to_bits(), formula.to_bits(), "{m}");
+        }
     }
 
     #[test]
