@@ -25,8 +25,9 @@ use super::spec::Scenario;
 use super::write::{dir, encode, f64s, u64s, PARTIALS};
 use super::year::FlexStay;
 use super::ChargingError;
-use crate::output::{read_table, EncodedFile, OutputError};
+use crate::output::{first_u64, read_part, table_parts, EncodedFile, OutputError};
 use arrow_array::{Array, Float64Array, RecordBatch, StringArray, UInt64Array};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// A vehicle's profile: its charging pieces as (slot, nWh).
@@ -152,7 +153,8 @@ fn column<'a, T: 'static>(
 /// Adds every chunk's `sums` of scenario `sc` into `sums` (by class-year).
 pub fn read_sums(root: &Path, sc: &Scenario, sums: &mut [Sums]) -> Result<(), ChargingError> {
     let rel = dir(&table("sums"), sc, None);
-    for b in read_table(root, &rel.to_string_lossy())? {
+    for b in batches(root, &rel)? {
+        let b = b?;
         let c = |n| column::<UInt64Array>(&b, n, root, &rel);
         let (cy, loc, slot) = (c("class_year")?, c("location")?, c("slot")?);
         let (nwh, plugged, charging) = (c("nwh")?, c("plugged")?, c("charging")?);
@@ -171,21 +173,74 @@ pub fn read_sums(root: &Path, sc: &Scenario, sums: &mut [Sums]) -> Result<(), Ch
     Ok(())
 }
 
-/// Every vehicle's profile of scenario `sc`, by `v` (`n` vehicles).
-pub fn read_profiles(root: &Path, sc: &Scenario, n: usize) -> Result<Vec<Profile>, ChargingError> {
+/// The batches of a partial table under `root`, read a part at a time (the
+/// tables of a large run do not fit in memory at once).
+fn batches<'a>(
+    root: &'a Path,
+    rel: &Path,
+) -> Result<impl Iterator<Item = Result<RecordBatch, ChargingError>> + 'a, ChargingError> {
+    let parts = table_parts(root, &rel.to_string_lossy())?;
+    Ok(parts
+        .into_iter()
+        .flat_map(|(path, hive)| match read_part(&path, &hive) {
+            Ok(v) => v.into_iter().map(Ok).collect::<Vec<_>>(),
+            Err(e) => vec![Err(e.into())],
+        }))
+}
+
+/// Calls `f(v, profile)` for every vehicle `v` of `0..n` in order with its
+/// profile of scenario `sc` (empty where it charged nothing), reading one
+/// part at a time. Each part holds whole profiles (a chunk's vehicles, in
+/// order), so once the parts are taken in the order of their first
+/// vehicle, every vehicle below the next part's first is complete: only
+/// the parts whose vehicles interleave (a chunk per shard) are held, never
+/// the fleet's profiles.
+pub fn for_each_profile(
+    root: &Path,
+    sc: &Scenario,
+    n: usize,
+    mut f: impl FnMut(usize, &[(u32, u64)]),
+) -> Result<(), ChargingError> {
     let rel = dir(&table("profiles"), sc, None);
-    let mut out: Vec<Profile> = vec![Vec::new(); n];
-    for b in read_table(root, &rel.to_string_lossy())? {
-        let c = |n| column::<UInt64Array>(&b, n, root, &rel);
-        let (v, slot, nwh) = (c("vehicle")?, c("slot")?, c("nwh")?);
-        for r in 0..b.num_rows() {
-            let p = out
-                .get_mut(v.value(r) as usize)
-                .ok_or_else(|| bad(root, &rel, format!("row {r}: vehicle out of range")))?;
-            p.push((slot.value(r) as u32, nwh.value(r)));
+    let mut parts = Vec::new();
+    for (path, hive) in table_parts(root, &rel.to_string_lossy())? {
+        if let Some(first) = first_u64(&path, "vehicle")? {
+            parts.push((first as usize, path, hive));
         }
     }
-    Ok(out)
+    parts.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+    let mut pending: BTreeMap<usize, Profile> = BTreeMap::new();
+    let mut next = 0;
+    for i in 0..parts.len() {
+        for b in read_part(&parts[i].1, &parts[i].2)? {
+            let c = |n| column::<UInt64Array>(&b, n, root, &rel);
+            let (v, slot, nwh) = (c("vehicle")?, c("slot")?, c("nwh")?);
+            for r in 0..b.num_rows() {
+                let vr = v.value(r) as usize;
+                if vr >= n || vr < next {
+                    return Err(bad(
+                        root,
+                        &rel,
+                        format!("row {r}: vehicle {vr} out of range or in two parts"),
+                    ));
+                }
+                pending
+                    .entry(vr)
+                    .or_default()
+                    .push((slot.value(r) as u32, nwh.value(r)));
+            }
+        }
+        let upto = parts.get(i + 1).map_or(n, |p| p.0.min(n));
+        while next < upto {
+            f(next, &pending.remove(&next).unwrap_or_default());
+            next += 1;
+        }
+    }
+    while next < n {
+        f(next, &pending.remove(&next).unwrap_or_default());
+        next += 1;
+    }
+    Ok(())
 }
 
 /// Every vehicle's flexible stays of scenario `sc`, by `v` (`n` vehicles).
@@ -196,7 +251,8 @@ pub fn read_stays(
 ) -> Result<Vec<Vec<FlexStay>>, ChargingError> {
     let rel = dir(&table("stays"), sc, None);
     let mut out: Vec<Vec<FlexStay>> = vec![Vec::new(); n];
-    for b in read_table(root, &rel.to_string_lossy())? {
+    for b in batches(root, &rel)? {
+        let b = b?;
         let u = |n| column::<UInt64Array>(&b, n, root, &rel);
         let f = |n| column::<Float64Array>(&b, n, root, &rel);
         let (v, loc, day) = (u("vehicle")?, u("location")?, u("day")?);
@@ -237,7 +293,8 @@ pub struct VehicleKey {
 pub fn read_vehicles(root: &Path, sc: &Scenario) -> Result<Vec<VehicleKey>, ChargingError> {
     let rel = dir("vehicles", sc, None);
     let mut out = Vec::new();
-    for b in read_table(root, &rel.to_string_lossy())? {
+    for b in batches(root, &rel)? {
+        let b = b?;
         let class = column::<StringArray>(&b, "class", root, &rel)?;
         let year = column::<Float64Array>(&b, "technology_year", root, &rel)?;
         let index = column::<UInt64Array>(&b, "vehicle_index", root, &rel)?;

@@ -8,7 +8,9 @@
 //!
 //! - the demand sums are integers (nWh per slot), added chunk by chunk;
 //! - the statistics that need each vehicle's profile (coincidence groups
-//!   of consecutive vehicles, the 20 batches) add the profiles in `v`;
+//!   of consecutive vehicles, the 20 batches) add the profiles in `v`,
+//!   streamed a part at a time (memory does not grow with the fleet but
+//!   for `smart`'s stays and placements);
 //! - `smart` charging is placed here, against the signal and the whole
 //!   fleet's inflexible demand (MODEL.md §15.4): the shards only record
 //!   each vehicle's flexible stays, and the placement, vehicles in their
@@ -16,7 +18,7 @@
 
 use super::charge::{SlotPiece, LOCATIONS};
 use super::demand::{summarize, vehicle_kw, ClassDemand, DemandSummary, ProfileStats, Sums};
-use super::partial::{read_profiles, read_stays, read_sums, read_vehicles};
+use super::partial::{for_each_profile, read_stays, read_sums, read_vehicles};
 use super::run::{class_names, smart_order, Inputs, ScenarioSummary};
 use super::shards::offsets;
 use super::smart::{place_all, ToPlace};
@@ -158,18 +160,6 @@ fn reduce_scenario(
 
     let mut sums: Vec<Sums> = inp.class_years.iter().map(|_| Sums::new(slots)).collect();
     read_sums(root, sc, &mut sums)?;
-    let profiles = read_profiles(root, sc, total)?;
-    let as_pieces = |p: &[(u32, u64)]| -> Vec<SlotPiece> {
-        p.iter()
-            .map(|&(slot, nwh)| SlotPiece {
-                slot,
-                loc: 0,
-                nwh,
-                plugged: 0,
-                charging: 0,
-            })
-            .collect()
-    };
     let mut extra: Vec<Vec<SlotPiece>> = vec![Vec::new(); total];
     if sc.strategy == Strategy::Smart {
         // The level: the signal plus the fleet's inflexible demand (every class).
@@ -202,17 +192,26 @@ fn reduce_scenario(
         }
     }
     let mut stats: Vec<ProfileStats> = classes.iter().map(|_| ProfileStats::new(slots)).collect();
-    let mut kw = Vec::new();
-    for ((&(cyi, _, station), profile), e) in by_v.iter().zip(&profiles).zip(&extra) {
+    let (mut kw, mut all) = (Vec::new(), Vec::new());
+    // Each vehicle's profile in `v` order, a part at a time.
+    for_each_profile(root, sc, total, |v, profile| {
+        let ((cyi, _, station), e) = (by_v[v], &extra[v]);
         let cy = &inp.class_years[cyi];
-        let mut all = as_pieces(profile);
+        all.clear();
+        all.extend(profile.iter().map(|&(slot, nwh)| SlotPiece {
+            slot,
+            loc: 0,
+            nwh,
+            plugged: 0,
+            charging: 0,
+        }));
         if !e.is_empty() {
             all.extend_from_slice(e);
             all.sort_by_key(|p| p.slot);
         }
         vehicle_kw(&all, &mut kw);
         stats[cy.class_index].add(&kw, station, cy.represents);
-    }
+    })?;
 
     // Demand per class, and the fleet.
     let mut summaries = Vec::new();

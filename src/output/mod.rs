@@ -61,9 +61,9 @@ pub use totals::{table_totals, TableTotals};
 pub use verify::{check_parquet, shard_parts, shard_parts_in, PartFile};
 pub use write::{
     encode_cells, encode_parquet, encode_partitioned_summary, encode_partitioned_timeseries,
-    part_file_name, read_table, write_cells, write_chunk_files, write_encoded,
-    write_parquet_atomic, write_partitioned_summary, write_partitioned_timeseries, EncodedFile,
-    FileInfo, CELLS_TABLE, SMALL_FILE_ROWS, SUMMARY_TABLE, TIMESERIES_TABLE,
+    first_u64, part_file_name, read_part, read_table, table_parts, write_cells, write_chunk_files,
+    write_encoded, write_parquet_atomic, write_partitioned_summary, write_partitioned_timeseries,
+    EncodedFile, FileInfo, CELLS_TABLE, SMALL_FILE_ROWS, SUMMARY_TABLE, TIMESERIES_TABLE,
 };
 
 use arrow_schema::ArrowError;

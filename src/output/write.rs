@@ -348,20 +348,68 @@ pub(crate) fn open_parquet(path: &Path) -> Result<ParquetRecordBatchReader> {
 /// `Utf8` columns after the stored ones, and returns the batches (one or
 /// more per file; their schemas agree when the partition keys do). A
 /// missing table reads as no batches. For tests and small tables: it holds
-/// everything in memory.
+/// everything in memory ([`table_parts`] and [`read_part`] read a file at
+/// a time).
 pub fn read_table(root: &Path, table: &str) -> Result<Vec<RecordBatch>> {
+    let mut out = Vec::new();
+    for (path, parts) in table_parts(root, table)? {
+        out.extend(read_part(&path, &parts)?);
+    }
+    Ok(out)
+}
+
+/// The Parquet files under `<root>/<table>` in path order, each with its
+/// Hive partition (key, value) pairs; none for a missing table.
+pub fn table_parts(root: &Path, table: &str) -> Result<Vec<(PathBuf, Vec<(String, String)>)>> {
     let dir = root.join(table);
     if !dir.exists() {
         return Ok(Vec::new());
     }
+    table_files(&dir)
+}
+
+/// The batches of one file of [`table_parts`], with its partition columns.
+pub fn read_part(path: &Path, parts: &[(String, String)]) -> Result<Vec<RecordBatch>> {
     let mut out = Vec::new();
-    for (path, parts) in table_files(&dir)? {
-        for batch in open_parquet(&path)? {
-            let batch = batch?;
-            out.push(with_partition_columns(&path, batch, &parts)?);
-        }
+    for batch in open_parquet(path)? {
+        out.push(with_partition_columns(path, batch?, parts)?);
     }
     Ok(out)
+}
+
+/// The first value of the `UInt64` column `column` of a Parquet file
+/// (`None` without rows): one row of that column is decoded.
+pub fn first_u64(path: &Path, column: &str) -> Result<Option<u64>> {
+    let pq = |source| OutputError::ParquetFile {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(io_err(path))?;
+    let b = ParquetRecordBatchReaderBuilder::try_new(file).map_err(pq)?;
+    let schema = b.parquet_schema();
+    let idx = (0..schema.num_columns())
+        .find(|&i| schema.column(i).name() == column)
+        .ok_or_else(|| OutputError::Table {
+            path: path.to_path_buf(),
+            message: format!("no column '{column}'"),
+        })?;
+    let mask = parquet::arrow::ProjectionMask::leaves(schema, [idx]);
+    let mut reader = b
+        .with_projection(mask)
+        .with_batch_size(1)
+        .with_limit(1)
+        .build()
+        .map_err(pq)?;
+    let Some(batch) = reader.next() else {
+        return Ok(None);
+    };
+    let batch = batch?;
+    Ok(batch
+        .column(0)
+        .as_any()
+        .downcast_ref::<arrow_array::UInt64Array>()
+        .filter(|a| arrow_array::Array::len(*a) > 0)
+        .map(|a| a.value(0)))
 }
 
 fn with_partition_columns(
