@@ -182,6 +182,13 @@ fn charging_closes_energy_matches_demand_and_orders_strategies() {
         }
     }
     assert_eq!(wall_by.len(), 8, "{wall_by:?}");
+    // `immediate`, `balanced` and `smart` deliver each stay's energy in the
+    // same whole nWh: the same wall energy per vehicle-year, to the bit.
+    for class in ["car", "light_truck"] {
+        let of = |s: &str| wall_by[&(s.to_string(), class.to_string())];
+        assert_eq!(of("balanced"), of("immediate"), "{class}");
+        assert_eq!(of("smart"), of("immediate"), "{class}");
+    }
 
     // The demand table sums to Σ wall_kwh × represents_vehicles.
     let mut demand_by: BTreeMap<(String, String), f64> = BTreeMap::new();

@@ -67,6 +67,59 @@ pub struct SlotPiece {
     pub charging: u64,
 }
 
+/// A stay's wall energy in whole nWh: what the strategies distribute.
+pub fn to_nwh(kwh: f64) -> u64 {
+    (kwh * NWH_PER_KWH).round().max(0.0) as u64
+}
+
+/// Adds `total_nwh` at constant power over `[t0, t1)` to `out`, split at
+/// slot boundaries: each piece gets the difference of the rounded
+/// cumulative share `total · (b − t0)/(t1 − t0)` at its ends, so the pieces
+/// add up to `total_nwh` exactly however the interval is split. Strategies
+/// that deliver a stay's energy at different powers thus deliver the same
+/// energy to the bit, and the battery leaves with the same state (MODEL.md
+/// §15.4: the strategy moves the energy in time, not its amount). The
+/// interval must lie inside the year (stays do: the year loop ends them at
+/// its end). Returns the energy added, kWh.
+pub fn add_energy_evenly(
+    out: &mut Vec<SlotPiece>,
+    loc: Location,
+    t0: f64,
+    t1: f64,
+    total_nwh: u64,
+    slots: usize,
+) -> f64 {
+    let end = slots as f64 * SLOT_S;
+    debug_assert!(t1 <= end, "{t1} > {end}");
+    let (t0, t1) = (t0.max(0.0), t1.min(end));
+    if t1 <= t0 {
+        return 0.0;
+    }
+    let span = t1 - t0;
+    let mut s = (t0 / SLOT_S) as usize;
+    let (mut a, mut done) = (t0, 0u64);
+    while a < t1 && s < slots {
+        let b = ((s + 1) as f64 * SLOT_S).min(t1);
+        let frac = ((b - a) / SLOT_S * PPB).round() as u64;
+        let upto = if b >= t1 {
+            total_nwh
+        } else {
+            ((total_nwh as f64 * ((b - t0) / span)).round() as u64).clamp(done, total_nwh)
+        };
+        out.push(SlotPiece {
+            slot: s as u32,
+            loc: loc.index() as u8,
+            nwh: upto - done,
+            plugged: frac,
+            charging: if total_nwh > 0 { frac } else { 0 },
+        });
+        done = upto;
+        a = b;
+        s += 1;
+    }
+    done as f64 / NWH_PER_KWH
+}
+
 /// Adds a constant wall power `kw` over `[t0, t1)` to `out`, split at slot
 /// boundaries (slots past `slots` are dropped). Returns the wall energy
 /// added, kWh, as the sum of the fixed-point pieces.
@@ -244,6 +297,25 @@ mod tests {
         // Beyond the year: dropped.
         let mut past = Vec::new();
         assert_eq!(add_power(&mut past, Location::Home, 0.0, 1e9, 1.0, 2), 0.5);
+    }
+
+    #[test]
+    fn even_energy_adds_up_to_its_total_however_split() {
+        // 20.123456789 kWh from 00:07 over 1 h 50 min (8 pieces), and the
+        // same energy over 9 h 59 min: both exactly 20 123 456 789 000 nWh.
+        let total = to_nwh(20.123_456_789);
+        assert_eq!(total, 20_123_456_789_000);
+        for (t0, t1) in [(420.0, 420.0 + 6600.0), (420.0, 420.0 + 35_940.0)] {
+            let mut out = Vec::new();
+            let kwh = add_energy_evenly(&mut out, Location::Home, t0, t1, total, 96);
+            assert_eq!(out.iter().map(|p| p.nwh).sum::<u64>(), total);
+            assert_eq!(kwh, total as f64 / NWH_PER_KWH);
+            // Constant power: a full slot holds 900/span of the total (±1 nWh).
+            let full = total as f64 * SLOT_S / (t1 - t0);
+            assert!((out[1].nwh as f64 - full).abs() <= 1.0, "{out:?}");
+            assert_eq!(out[1].plugged, PPB as u64);
+            assert_eq!(out[0].slot, 0);
+        }
     }
 
     #[test]

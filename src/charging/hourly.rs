@@ -133,7 +133,8 @@ impl Hourly {
         if x <= 0.0 {
             return self.values[0];
         }
-        let i = x.floor() as usize;
+        // x > 0: truncation is `floor` (without its libm call).
+        let i = x as usize;
         if i + 1 >= self.values.len() {
             return self.values[self.values.len() - 1];
         }

@@ -14,7 +14,7 @@ use super::shards::{run_shard, ShardReport};
 use super::spec::{line_of, parse_group, ChargingSpec, FleetFile, Scenario, Strategy};
 use super::trace::Traces;
 use super::write;
-use super::year::{draw_vehicle, ClassYear, World};
+use super::year::{unscaled_km, ClassYear, World};
 use super::ChargingError;
 use crate::climate::Climate;
 use crate::fleet::SeasonEnergy;
@@ -532,7 +532,7 @@ fn scale_factors(inp: &Inputs) -> (Vec<f64>, Vec<String>) {
     for (cy, &n) in inp.class_years.iter().zip(&inp.counts) {
         let sum: f64 = (0..n)
             .into_par_iter()
-            .map(|i| draw_vehicle(&inp.world, cy, i).unscaled_km)
+            .map(|i| unscaled_km(&inp.world, cy, i))
             .collect::<Vec<f64>>()
             .iter()
             .sum();
@@ -575,6 +575,48 @@ pub(super) fn smart_order(seed: u64, class: &str, year: f64, index: u64) -> u64 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_trip_memo_changes_nothing_and_serves_the_strategies_of_equal_energy() {
+        use crate::charging::year::{draw_vehicle, simulate_year, simulate_year_memo, VehicleMemo};
+        let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("charging/germany-2030.toml");
+        let opts = Options {
+            vehicles_per_class: Some(2),
+            ..Options::default()
+        };
+        let inp = prepare(&spec, &opts).unwrap();
+        let names: Vec<&str> = inp.scenarios.iter().map(|s| s.strategy.name()).collect();
+        assert_eq!(names, ["immediate", "balanced", "window", "smart"]);
+        let (w, cy) = (&inp.world, &inp.class_years[0]);
+        let mut memo = VehicleMemo::default();
+        let mut misses = Vec::new();
+        let mut years = Vec::new();
+        for sc in &inp.scenarios {
+            memo.draws(w, cy, 0, 0);
+            let with = simulate_year_memo(w, cy, &mut memo, sc, 1.3);
+            let d = draw_vehicle(w, cy, 0);
+            // Bit for bit what the year gives without the memo.
+            assert_eq!(with, simulate_year(w, cy, &d, sc, 1.3), "{:?}", sc.strategy);
+            misses.push(memo.misses);
+            years.push(with);
+        }
+        // `balanced` and `smart` deliver `immediate`'s energy per stay: every
+        // trip of theirs is found in the memo; `window` charges otherwise
+        // and simulates trips of its own.
+        assert!(
+            misses[0] as f64 > 0.9 * years[0].totals.trips as f64,
+            "{misses:?}"
+        );
+        assert_eq!(misses[1], misses[0]);
+        assert!(misses[2] > misses[1]);
+        assert_eq!(misses[3], misses[2]);
+        assert!(memo.hits >= 2 * years[0].totals.trips, "{}", memo.hits);
+        for y in [&years[1], &years[3]] {
+            assert_eq!(y.totals.driving_kwh, years[0].totals.driving_kwh);
+            assert_eq!(y.totals.wall_kwh, years[0].totals.wall_kwh);
+            assert_eq!(y.totals.end_soc, years[0].totals.end_soc);
+        }
+    }
 
     #[test]
     fn vehicles_split_by_stock_and_every_year_keeps_one() {

@@ -20,7 +20,7 @@ use super::partial::{encode_chunk, ChunkPartials};
 use super::run::{Inputs, Options};
 use super::spec::{Scenario, Strategy};
 use super::write::{self, VehicleRow, SHARD_TABLES};
-use super::year::{draw_vehicle, simulate_year, ClassYear, Session};
+use super::year::{simulate_year_memo, ClassYear, Session, VehicleMemo};
 use super::ChargingError;
 use crate::output::{self, ChunkRecord};
 use crate::run::shard::close_shard;
@@ -134,9 +134,14 @@ pub(super) fn run_shard(
         repaired,
     };
     let mut outcome: Result<(), ChargingError> = Ok(());
-    let todo: Vec<u64> = (0..chunks)
+    // Vehicle-major: every scenario of a chunk's vehicles in turn, so that
+    // their memos (draws and trips, `VehicleMemo`) serve all scenarios.
+    // The chunk numbers, files and bytes do not depend on this order.
+    let mut todo: Vec<u64> = (0..chunks)
         .filter(|c| !status.chunks_done.contains_key(c))
         .collect();
+    todo.sort_by_key(|c| (c % per_scenario, c / per_scenario));
+    let mut memos: Vec<VehicleMemo> = Vec::new();
     // Vehicle-years of the chunks a resumed run finds done.
     let done: u64 = status.chunks_done.values().map(|r| r.cells).sum();
     for chunk in todo {
@@ -148,7 +153,17 @@ pub(super) fn run_shard(
         let lo = j * chunk_cells as usize;
         let vs = &mine[lo..(lo + chunk_cells as usize).min(mine.len())];
         let t = Instant::now();
-        let files = match simulate_chunk(inp, k_class, sc, vs, &offsets, &stop, k, n, chunk) {
+        memos.resize_with(vs.len(), VehicleMemo::default);
+        let files = match simulate_chunk(
+            inp,
+            k_class,
+            sc,
+            vs,
+            &mut memos[..vs.len()],
+            &offsets,
+            &stop,
+            (k, n, chunk),
+        ) {
             Ok(Some(f)) => f,
             Ok(None) => break,
             Err(e) => {
@@ -197,37 +212,43 @@ pub(super) fn run_shard(
     Ok(report)
 }
 
-/// Simulates the vehicles `vs` of scenario `sc` and encodes the chunk's
-/// files; `None` if a stop request came first.
+/// Simulates the vehicles `vs` of scenario `sc` (each with its memo in
+/// `memos`) and encodes the chunk's files, named by `(k, n, chunk)`;
+/// `None` if a stop request came first.
 #[allow(clippy::too_many_arguments)]
 fn simulate_chunk(
     inp: &Inputs,
     k_class: &[f64],
     sc: &Scenario,
     vs: &[u64],
+    memos: &mut [VehicleMemo],
     offsets: &[u64],
     stop: &(dyn Fn() -> Option<i32> + Sync),
-    k: u64,
-    n: u64,
-    chunk: u64,
+    (k, n, chunk): (u64, u64, u64),
 ) -> Result<Option<Vec<output::EncodedFile>>, ChargingError> {
     let w = &inp.world;
-    let results: Option<Vec<_>> = vs
+    let years: Option<Vec<_>> = vs
         .par_iter()
-        .map(|&v| {
+        .zip(memos.par_iter_mut())
+        .map(|(&v, m)| {
             stop().is_none().then(|| {
                 let (cyi, i) = locate(offsets, &inp.counts, v);
                 let cy = &inp.class_years[cyi];
                 let kc = k_class[cy.class_index];
-                let d = draw_vehicle(w, cy, i);
-                let r = simulate_year(w, cy, &d, sc, kc);
-                (v, cyi, i, d, r)
+                m.draws(w, cy, v, i);
+                let r = simulate_year_memo(w, cy, m, sc, kc);
+                (v, cyi, i, r)
             })
         })
         .collect();
-    let Some(results) = results else {
+    let Some(years) = years else {
         return Ok(None);
     };
+    let results: Vec<_> = years
+        .into_iter()
+        .zip(memos.iter())
+        .map(|((v, cyi, i, r), m)| (v, cyi, i, m.draws_ref(), r))
+        .collect();
     let file = output::part_file_name(k as u32, n as u32, chunk);
     let rows: Vec<VehicleRow> = results
         .iter()

@@ -6,8 +6,8 @@
 
 use super::calendar::{Timeline, DAY_S, SLOT_S};
 use super::charge::{
-    add_plugged, add_power, add_profile, window_intervals, FastCharge, Location, SlotPiece,
-    NWH_PER_KWH,
+    add_energy_evenly, add_plugged, add_power, add_profile, to_nwh, window_intervals, FastCharge,
+    Location, SlotPiece, NWH_PER_KWH,
 };
 use super::hourly::Hourly;
 use super::mobility::{
@@ -136,6 +136,18 @@ pub fn vehicle_rng(seed: u64, class: &str, year: f64, index: u64) -> Xoshiro256 
 
 /// Draws vehicle `index` of `cy`.
 pub fn draw_vehicle(w: &World, cy: &ClassYear, index: u64) -> Draws {
+    draw_with(w, cy, index, true)
+}
+
+/// The unscaled annual distance of vehicle `index` of `cy`, km (for
+/// `k_class`): its draws without building its terrain.
+pub fn unscaled_km(w: &World, cy: &ClassYear, index: u64) -> f64 {
+    draw_with(w, cy, index, false).unscaled_km
+}
+
+/// The draws of vehicle `index`; the hilly profile is built only with
+/// `terrain` (its seed is drawn either way, so the stream is the same).
+fn draw_with(w: &World, cy: &ClassYear, index: u64, terrain: bool) -> Draws {
     let mut rng = vehicle_rng(w.seed, &cy.class, cy.technology_year, index);
     let u = rng.next_f64();
     let mut acc = 0.0;
@@ -154,7 +166,7 @@ pub fn draw_vehicle(w: &World, cy: &ClassYear, index: u64) -> Draws {
     let u_work = rng.next_f64();
     let hilly = rng.next_f64() < cy.hilly_share;
     let terrain_seed = rng.next_u64();
-    let profile = if hilly {
+    let profile = if hilly && terrain {
         // A 20 km closed loop of the §3 hills, repeated: every trip starts at its beginning.
         Arc::new(
             ElevationProfile::hilly(20_000.0, 0.03, terrain_seed)
@@ -280,7 +292,7 @@ pub struct YearTotals {
 }
 
 /// A simulated vehicle-year of one scenario.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct YearResult {
     /// Totals.
     pub totals: YearTotals,
@@ -303,8 +315,136 @@ struct State {
     kwh_per_km: f64,
 }
 
+/// What a simulated trip (or part) books into the year.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Driven {
+    end_soc: f64,
+    end_battery_c: f64,
+    distance_km: f64,
+    mean_ambient_c: f64,
+    /// Steps (seconds) of the route.
+    steps: f64,
+}
+
+impl Driven {
+    fn of(sm: &TripSummary, steps: usize) -> Self {
+        Self {
+            end_soc: sm.end_soc,
+            end_battery_c: sm.end_battery_c,
+            distance_km: sm.distance_km,
+            mean_ambient_c: sm.mean_ambient_c,
+            steps: steps as f64,
+        }
+    }
+}
+
+/// A trip's inputs beyond the vehicle and its draws, bit for bit:
+/// departure, distance left, base trace, SoC, battery temperature, heating
+/// and the reserve SoC (where a trip ends short of it).
+type TripKey = [u64; 7];
+
+/// What a trip (up to the next fast stop) gives: the part driven and the
+/// distance it covered; `None` when the SoC is too low to set off.
+type Leg = Option<(Driven, f64)>;
+
+/// One sampled vehicle's draws and the trips it has simulated, shared by
+/// its scenarios. Scenarios that reach a trip in the same state at the same
+/// time (`immediate`, `balanced` and `smart` do, trip for trip: they deliver
+/// the same energy per stay) look the trip up instead of simulating it
+/// again. A pure cache keyed by every input of the trip: a year's results
+/// are bit-identical with it, without it, and in any order of scenarios.
+#[derive(Debug, Default)]
+pub struct VehicleMemo {
+    /// The vehicle (position `v` of the run) the memo belongs to.
+    vehicle: Option<u64>,
+    draws: Option<Draws>,
+    trips: std::collections::HashMap<TripKey, Leg>,
+    /// Trip simulations looked up and run.
+    pub hits: u64,
+    /// Trip simulations run.
+    pub misses: u64,
+}
+
+impl VehicleMemo {
+    /// The draws of vehicle `v` (index `index` of `cy`), drawn once; a memo
+    /// of another vehicle is cleared first.
+    pub fn draws(&mut self, w: &World, cy: &ClassYear, v: u64, index: u64) -> &Draws {
+        if self.vehicle != Some(v) {
+            self.vehicle = Some(v);
+            self.trips.clear();
+            self.draws = None;
+        }
+        self.draws.get_or_insert_with(|| draw_vehicle(w, cy, index))
+    }
+
+    /// The draws drawn by [`VehicleMemo::draws`].
+    pub fn draws_ref(&self) -> &Draws {
+        self.draws.as_ref().expect("VehicleMemo::draws first")
+    }
+}
+
 /// Simulates the year of `d` under scenario `sc` with distance scale `k`.
 pub fn simulate_year(w: &World, cy: &ClassYear, d: &Draws, sc: &Scenario, k: f64) -> YearResult {
+    year_with(w, cy, d, sc, k, &mut Lookup::default())
+}
+
+/// [`simulate_year`] of the vehicle whose memo `m` holds (its draws drawn
+/// by [`VehicleMemo::draws`] first), looking its trips up there.
+pub fn simulate_year_memo(
+    w: &World,
+    cy: &ClassYear,
+    m: &mut VehicleMemo,
+    sc: &Scenario,
+    k: f64,
+) -> YearResult {
+    let d = m.draws.take().expect("VehicleMemo::draws first");
+    let mut lookup = Lookup {
+        trips: Some(std::mem::take(&mut m.trips)),
+        hits: 0,
+        misses: 0,
+    };
+    let r = year_with(w, cy, &d, sc, k, &mut lookup);
+    m.trips = lookup.trips.unwrap_or_default();
+    m.hits += lookup.hits;
+    m.misses += lookup.misses;
+    m.draws = Some(d);
+    r
+}
+
+/// The trips of a year's simulation: looked up in a vehicle's memo, or
+/// (`trips: None`) always simulated.
+#[derive(Default)]
+struct Lookup {
+    trips: Option<std::collections::HashMap<TripKey, Leg>>,
+    hits: u64,
+    misses: u64,
+}
+
+impl Lookup {
+    /// The trip of `key`, simulated by `run` unless the memo has it.
+    fn get(&mut self, key: TripKey, run: impl FnOnce() -> Leg) -> Leg {
+        let Some(map) = &mut self.trips else {
+            return run();
+        };
+        if let Some(x) = map.get(&key) {
+            self.hits += 1;
+            return *x;
+        }
+        self.misses += 1;
+        let x = run();
+        map.insert(key, x);
+        x
+    }
+}
+
+fn year_with(
+    w: &World,
+    cy: &ClassYear,
+    d: &Draws,
+    sc: &Scenario,
+    k: f64,
+    memo: &mut Lookup,
+) -> YearResult {
     let v = &cy.vehicle;
     let b = &v.battery;
     let st = &sc.stations;
@@ -440,6 +580,7 @@ pub fn simulate_year(w: &World, cy: &ClassYear, d: &Draws, sc: &Scenario, k: f64
             Traces::pick(mean_kmh),
             heating,
             &mut trace,
+            memo,
         );
         r.totals.trips += 1;
         place = trip.planned.dest;
@@ -544,19 +685,22 @@ fn stay(
     let add = |r: &mut YearResult, a: f64, e: f64, pkw: f64| -> f64 {
         add_power(&mut r.pieces, loc, a, e, pkw, slots)
     };
+    // The stay's energy in whole nWh: `immediate`, `balanced` and `smart`
+    // deliver exactly this, so the battery leaves with the same state
+    // whichever of them charges (and the trips that follow are the same).
+    let stay_nwh = to_nwh(need_wall.min(p * stay_h));
     // Full power from plug-in until the energy is in or the stay ends.
     let immediate = |r: &mut YearResult| -> f64 {
-        let e = need_wall.min(p * stay_h);
+        let e = stay_nwh as f64 / NWH_PER_KWH;
         let t_end = (t_a + e / p * 3600.0).min(t_d);
-        let wall = add(r, t_a, t_end, p);
+        let wall = add_energy_evenly(&mut r.pieces, loc, t_a, t_end, stay_nwh, slots);
         add_plugged(&mut r.pieces, loc, t_end, t_d, slots);
         wall
     };
     match strategy {
         Strategy::Immediate => wall = immediate(r),
         Strategy::Balanced => {
-            let e = need_wall.min(p * stay_h);
-            wall = add(r, t_a, t_d, e / stay_h);
+            wall = add_energy_evenly(&mut r.pieces, loc, t_a, t_d, stay_nwh, slots);
         }
         Strategy::Window if loc == Location::Home => {
             let iv = window_intervals(t_a, t_d, st.window_h[0], st.window_h[1], |t| tl.local_s(t));
@@ -590,8 +734,7 @@ fn stay(
             // Energy as `immediate` delivers it; its timing is placed later
             // against the signal (plugged time counted now).
             // Stays lie inside the year (the loop clips them at its end).
-            let e = need_wall.min(p * stay_h);
-            wall = (e * NWH_PER_KWH).round() / NWH_PER_KWH;
+            wall = stay_nwh as f64 / NWH_PER_KWH;
             if wall > 0.0 {
                 r.flexible.push(FlexStay {
                     t_in: t_a,
@@ -644,6 +787,7 @@ fn drive(
     base: usize,
     heating: HeatingStrategy,
     trace: &mut Vec<f64>,
+    memo: &mut Lookup,
 ) -> f64 {
     let v = &cy.vehicle;
     let b = &v.battery;
@@ -661,13 +805,23 @@ fn drive(
         // Too low to leave: charge first.
         let mut sum = None;
         if s.soc > reserve {
-            w.traces.build(base, left, trace);
-            let route = route_for(w, d, t, trace);
+            let key = [
+                t.to_bits(),
+                left.to_bits(),
+                base as u64,
+                s.soc.to_bits(),
+                s.t_batt.to_bits(),
+                heating as u64,
+                reserve.to_bits(),
+            ];
             let c = conditions(w, cy, s, heating);
-            let full = run_trip(v, &route, &c, &mut NoRecord);
-            if full.status == TripStatus::Completed && full.end_soc >= reserve {
-                sum = Some((full, route.steps() as f64, left));
-            } else {
+            sum = memo.get(key, || {
+                w.traces.build(base, left, trace);
+                let route = route_for(w, d, t, trace);
+                let full = run_trip(v, &route, &c, &mut NoRecord);
+                if full.status == TripStatus::Completed && full.end_soc >= reserve {
+                    return Some((Driven::of(&full, route.steps()), left));
+                }
                 // Where does the SoC first fall below the reserve?
                 let mut rec: Vec<StepRecord> = Vec::with_capacity(route.steps());
                 run_trip(v, &route, &c, &mut rec);
@@ -675,7 +829,7 @@ fn drive(
                     .iter()
                     .position(|x| x.soc < reserve)
                     .unwrap_or(rec.len().saturating_sub(1));
-                if k > 0 {
+                (k > 0).then(|| {
                     let mut cut: Vec<f64> = trace[..=k].to_vec();
                     let mut vv = *cut.last().unwrap_or(&0.0);
                     while vv > 0.0 {
@@ -684,14 +838,13 @@ fn drive(
                     }
                     let route_a = route_for(w, d, t, &cut);
                     let part = run_trip(v, &route_a, &c, &mut NoRecord);
-                    let driven = part.distance_km * 1e3;
-                    sum = Some((part, route_a.steps() as f64, driven));
-                }
-            }
+                    (Driven::of(&part, route_a.steps()), part.distance_km * 1e3)
+                })
+            });
         }
-        if let Some((sm, secs, covered)) = sum {
+        if let Some((sm, covered)) = sum {
             record_trip(s, r, &sm, rated_kwh);
-            t += secs;
+            t += sm.steps;
             left = (left - covered).max(0.0);
             heating = HeatingStrategy::None;
             if left <= 0.5 {
@@ -738,7 +891,7 @@ fn drive(
 }
 
 /// Books a driven trip (or part) into the state and totals.
-fn record_trip(s: &mut State, r: &mut YearResult, sm: &TripSummary, rated_kwh: f64) {
+fn record_trip(s: &mut State, r: &mut YearResult, sm: &Driven, rated_kwh: f64) {
     let debit = (s.soc - sm.end_soc) * rated_kwh;
     r.totals.driving_kwh += debit;
     r.totals.km += sm.distance_km;
@@ -755,22 +908,32 @@ fn record_trip(s: &mut State, r: &mut YearResult, sm: &TripSummary, rated_kwh: f
 /// each step's mid-time, daylight from the climate's sun times.
 fn route_for(w: &World, d: &Draws, t: f64, trace: &[f64]) -> Route {
     let n = trace.len().saturating_sub(1);
-    let mut ambient_c = Vec::with_capacity(n);
-    let mut daylight = Vec::with_capacity(n);
+    let mid = |k: usize| t + k as f64 + 0.5;
+    let ambient_c: Vec<f64> = (0..n).map(|k| w.weather.at(mid(k))).collect();
     let mut day = usize::MAX;
     let mut sun = (0.0, 0.0);
-    for k in 0..n {
-        let tm = t + k as f64 + 0.5;
-        ambient_c.push(w.weather.at(tm));
-        let dd = (tm / DAY_S).floor() as usize;
-        if dd != day {
-            day = dd;
-            let st = w.climate.sun_times(w.timeline.day_of_year(dd).min(365));
-            sun = (st.sunrise_h, st.sunset_h);
-        }
-        let h = tm.rem_euclid(DAY_S) / 3600.0;
-        daylight.push(sun.0 <= h && h < sun.1);
-    }
+    let daylight: Vec<bool> = (0..n)
+        .map(|k| {
+            let tm = mid(k);
+            // `floor` by truncation (the same for every quotient: both give
+            // 0 below 1) and the remainder by one subtraction where it lands
+            // in [0, DAY_S): `tm` and `dd · DAY_S` are multiples of tm's
+            // ulp, so their difference, smaller than `tm`, is exact, as
+            // `rem_euclid` is. Bit for bit the same, without libm calls.
+            let dd = (tm / DAY_S) as usize;
+            if dd != day {
+                day = dd;
+                let st = w.climate.sun_times(w.timeline.day_of_year(dd).min(365));
+                sun = (st.sunrise_h, st.sunset_h);
+            }
+            let mut r = tm - dd as f64 * DAY_S;
+            if !(0.0..DAY_S).contains(&r) {
+                r = tm.rem_euclid(DAY_S);
+            }
+            let h = r / 3600.0;
+            sun.0 <= h && h < sun.1
+        })
+        .collect();
     let nominal: f64 = trace.windows(2).map(|p| 0.5 * (p[0] + p[1])).sum();
     Route {
         cycle_name: "charging_trip".into(),
