@@ -173,20 +173,18 @@ fn reduce_scenario(
         }
         let stays = read_stays(root, sc, total)?;
         let mut to_place = Vec::new();
-        for (v, (&(cyi, i, _), list)) in by_v.iter().zip(&stays).enumerate() {
+        // Each vehicle's stays are moved, not copied, into the one list.
+        for (v, (&(cyi, i, _), list)) in by_v.iter().zip(stays).enumerate() {
             let cy = &inp.class_years[cyi];
-            for f in list {
-                to_place.push(ToPlace {
-                    order: smart_order(w.seed, &cy.class, cy.technology_year, i),
-                    vehicle: v,
-                    represents: cy.represents,
-                    stay: *f,
-                });
-            }
+            let order = smart_order(w.seed, &cy.class, cy.technology_year, i);
+            to_place.extend(list.into_iter().map(|stay| ToPlace {
+                order,
+                vehicle: v,
+                represents: cy.represents,
+                stay,
+            }));
         }
-        for (v, p) in place_all(to_place, &mut level) {
-            extra[v].push(p);
-        }
+        place_all(to_place, &mut level, &mut extra);
         for (&(cyi, _, _), e) in by_v.iter().zip(&extra) {
             sums[cyi].add(e);
         }

@@ -27,20 +27,18 @@ pub struct ToPlace {
 }
 
 /// Places every stay; `level` (MW per slot: the signal plus the fleet's
-/// inflexible demand) is raised by what is placed. Returns the pieces,
-/// each with its vehicle.
-pub fn place_all(mut stays: Vec<ToPlace>, level: &mut [f64]) -> Vec<(usize, SlotPiece)> {
+/// inflexible demand) is raised by what is placed. Each piece goes to its
+/// vehicle's list in `out` (indexed by [`ToPlace::vehicle`]).
+pub fn place_all(mut stays: Vec<ToPlace>, level: &mut [f64], out: &mut [Vec<SlotPiece>]) {
     stays.sort_by(|a, b| {
         (a.stay.day, a.order, a.vehicle)
             .cmp(&(b.stay.day, b.order, b.vehicle))
             .then(a.stay.t_in.total_cmp(&b.stay.t_in))
     });
-    let mut out = Vec::new();
     let mut caps = Vec::new();
     for p in &stays {
-        place_one(p, level, &mut caps, &mut out);
+        place_one(p, level, &mut caps, &mut out[p.vehicle]);
     }
-    out
 }
 
 /// Valley filling of one stay: the level λ with
@@ -49,7 +47,7 @@ fn place_one(
     p: &ToPlace,
     level: &mut [f64],
     caps: &mut Vec<(usize, f64)>,
-    out: &mut Vec<(usize, SlotPiece)>,
+    out: &mut Vec<SlotPiece>,
 ) {
     let s = &p.stay;
     let c = MW_PER_SLOT_KWH * p.represents;
@@ -78,16 +76,13 @@ fn place_one(
             continue;
         }
         level[slot] += x * c;
-        out.push((
-            p.vehicle,
-            SlotPiece {
-                slot: slot as u32,
-                loc: s.location.index() as u8,
-                nwh: (x * NWH_PER_KWH).round() as u64,
-                plugged: 0,
-                charging: (x / full_slot_kwh * PPB).round() as u64,
-            },
-        ));
+        out.push(SlotPiece {
+            slot: slot as u32,
+            loc: s.location.index() as u8,
+            nwh: (x * NWH_PER_KWH).round() as u64,
+            plugged: 0,
+            charging: (x / full_slot_kwh * PPB).round() as u64,
+        });
     }
 }
 
@@ -141,8 +136,9 @@ mod tests {
             represents: 1000.0,
             stay: stay(0.0, 3600.0, 2.0, 11.0),
         };
-        let pieces = place_all(vec![p], &mut level);
-        let kwh: f64 = pieces.iter().map(|(_, x)| x.nwh as f64 / NWH_PER_KWH).sum();
+        let mut out = vec![Vec::new()];
+        place_all(vec![p], &mut level, &mut out);
+        let kwh: f64 = out[0].iter().map(|x| x.nwh as f64 / NWH_PER_KWH).sum();
         assert!((kwh - 2.0).abs() < 1e-9);
         // 8 MW fill: slot 1 from 4 to λ, slot 2 from 6 to λ: (λ−4 + λ−6)/4 = 2 → λ = 9.
         assert!((level[1] - 9.0).abs() < 1e-9 && (level[2] - 9.0).abs() < 1e-9);
@@ -158,12 +154,10 @@ mod tests {
             represents: 1.0,
             stay: stay(0.0, 1800.0, 3.0, 4.0),
         };
-        let pieces = place_all(vec![p], &mut level);
+        let mut out = vec![Vec::new()];
+        place_all(vec![p], &mut level, &mut out);
         // 1 kWh fits in slot 0 at 4 kW; the remaining 2 kWh go to slot 1 (cap 1 kWh): all it takes.
-        let by_slot: Vec<f64> = pieces
-            .iter()
-            .map(|(_, x)| x.nwh as f64 / NWH_PER_KWH)
-            .collect();
+        let by_slot: Vec<f64> = out[0].iter().map(|x| x.nwh as f64 / NWH_PER_KWH).collect();
         assert!((by_slot[0] - 1.0).abs() < 1e-9);
         assert!((by_slot[1] - 1.0).abs() < 1e-9);
     }
