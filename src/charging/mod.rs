@@ -12,6 +12,7 @@
 //! Modules: [`calendar`] (timeline), [`table`] and [`hourly`] (inputs),
 //! [`mobility`] (survey tables and the day algorithm), [`trace`] (trip
 //! traces), [`charge`] (sessions and slots), [`year`] (a vehicle-year),
+//! [`memo`] (a vehicle's draws and trips, shared by its scenarios),
 //! [`smart`] (valley filling), [`demand`] (sums and figures), [`write`]
 //! (Parquet and JSON), [`partial`] (the shards' intermediate results),
 //! [`shards`] (one shard's chunks on the sweep engine's manifest, resume
@@ -22,6 +23,7 @@ pub mod calendar;
 pub mod charge;
 pub mod demand;
 pub mod hourly;
+pub mod memo;
 pub mod mobility;
 pub mod partial;
 mod reduce;

@@ -578,7 +578,8 @@ mod tests {
 
     #[test]
     fn the_trip_memo_changes_nothing_and_serves_the_strategies_of_equal_energy() {
-        use crate::charging::year::{draw_vehicle, simulate_year, simulate_year_memo, VehicleMemo};
+        use crate::charging::memo::{simulate_year_memo, VehicleMemo};
+        use crate::charging::year::{draw_vehicle, simulate_year};
         let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("charging/germany-2030.toml");
         let opts = Options {
             vehicles_per_class: Some(2),
@@ -611,6 +612,20 @@ mod tests {
         assert!(misses[2] > misses[1]);
         assert_eq!(misses[3], misses[2]);
         assert!(memo.hits >= 2 * years[0].totals.trips, "{}", memo.hits);
+        // Nothing charges before the first departure, which leaves at SoC
+        // 0.8 (§15.2): no fleet-wide plug-in at the year's first instant.
+        let d = draw_vehicle(w, cy, 0);
+        let first = w
+            .timeline
+            .t_of_local(d.trips[0].day as usize, d.trips[0].planned.dep_s);
+        for y in &years {
+            assert_eq!(y.totals.start_soc, 0.8);
+            assert!(y.sessions.iter().all(|x| x.plug_in_t > first), "{first}");
+            assert!(y
+                .pieces
+                .iter()
+                .all(|p| f64::from(p.slot) >= (first / 900.0).floor()));
+        }
         for y in [&years[1], &years[3]] {
             assert_eq!(y.totals.driving_kwh, years[0].totals.driving_kwh);
             assert_eq!(y.totals.wall_kwh, years[0].totals.wall_kwh);

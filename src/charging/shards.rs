@@ -16,11 +16,12 @@
 //! and the run-wide `k_class`, which every shard computes over all
 //! vehicles), so a part's bytes do not depend on threads or shards.
 
+use super::memo::{simulate_year_memo, VehicleMemo};
 use super::partial::{encode_chunk, ChunkPartials};
 use super::run::{Inputs, Options};
 use super::spec::{Scenario, Strategy};
 use super::write::{self, VehicleRow, SHARD_TABLES};
-use super::year::{simulate_year_memo, ClassYear, Session, VehicleMemo};
+use super::year::{ClassYear, Session};
 use super::ChargingError;
 use crate::output::{self, ChunkRecord};
 use crate::run::shard::close_shard;

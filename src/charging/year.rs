@@ -10,6 +10,7 @@ use super::charge::{
     Location, SlotPiece, NWH_PER_KWH,
 };
 use super::hourly::Hourly;
+use super::memo::{Driven, Lookup};
 use super::mobility::{
     draw_day, draw_tour, draw_truck_day, MobilityTables, Place, PlannedTrip, UserGroup,
 };
@@ -21,7 +22,7 @@ use crate::model::tire::Surface;
 use crate::model::vehicle::Vehicle;
 use crate::rng::{StableHasher, Xoshiro256};
 use crate::sim::record::{NoRecord, StepRecord};
-use crate::sim::summary::{TripStatus, TripSummary};
+use crate::sim::summary::TripStatus;
 use crate::sim::{run_trip, Conditions, Extensions, HeatingStrategy, Route};
 use std::sync::Arc;
 
@@ -315,129 +316,12 @@ struct State {
     kwh_per_km: f64,
 }
 
-/// What a simulated trip (or part) books into the year.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Driven {
-    end_soc: f64,
-    end_battery_c: f64,
-    distance_km: f64,
-    mean_ambient_c: f64,
-    /// Steps (seconds) of the route.
-    steps: f64,
-}
-
-impl Driven {
-    fn of(sm: &TripSummary, steps: usize) -> Self {
-        Self {
-            end_soc: sm.end_soc,
-            end_battery_c: sm.end_battery_c,
-            distance_km: sm.distance_km,
-            mean_ambient_c: sm.mean_ambient_c,
-            steps: steps as f64,
-        }
-    }
-}
-
-/// A trip's inputs beyond the vehicle and its draws, bit for bit:
-/// departure, distance left, base trace, SoC, battery temperature, heating
-/// and the reserve SoC (where a trip ends short of it).
-type TripKey = [u64; 7];
-
-/// What a trip (up to the next fast stop) gives: the part driven and the
-/// distance it covered; `None` when the SoC is too low to set off.
-type Leg = Option<(Driven, f64)>;
-
-/// One sampled vehicle's draws and the trips it has simulated, shared by
-/// its scenarios. Scenarios that reach a trip in the same state at the same
-/// time (`immediate`, `balanced` and `smart` do, trip for trip: they deliver
-/// the same energy per stay) look the trip up instead of simulating it
-/// again. A pure cache keyed by every input of the trip: a year's results
-/// are bit-identical with it, without it, and in any order of scenarios.
-#[derive(Debug, Default)]
-pub struct VehicleMemo {
-    /// The vehicle (position `v` of the run) the memo belongs to.
-    vehicle: Option<u64>,
-    draws: Option<Draws>,
-    trips: std::collections::HashMap<TripKey, Leg>,
-    /// Trip simulations looked up and run.
-    pub hits: u64,
-    /// Trip simulations run.
-    pub misses: u64,
-}
-
-impl VehicleMemo {
-    /// The draws of vehicle `v` (index `index` of `cy`), drawn once; a memo
-    /// of another vehicle is cleared first.
-    pub fn draws(&mut self, w: &World, cy: &ClassYear, v: u64, index: u64) -> &Draws {
-        if self.vehicle != Some(v) {
-            self.vehicle = Some(v);
-            self.trips.clear();
-            self.draws = None;
-        }
-        self.draws.get_or_insert_with(|| draw_vehicle(w, cy, index))
-    }
-
-    /// The draws drawn by [`VehicleMemo::draws`].
-    pub fn draws_ref(&self) -> &Draws {
-        self.draws.as_ref().expect("VehicleMemo::draws first")
-    }
-}
-
 /// Simulates the year of `d` under scenario `sc` with distance scale `k`.
 pub fn simulate_year(w: &World, cy: &ClassYear, d: &Draws, sc: &Scenario, k: f64) -> YearResult {
     year_with(w, cy, d, sc, k, &mut Lookup::default())
 }
 
-/// [`simulate_year`] of the vehicle whose memo `m` holds (its draws drawn
-/// by [`VehicleMemo::draws`] first), looking its trips up there.
-pub fn simulate_year_memo(
-    w: &World,
-    cy: &ClassYear,
-    m: &mut VehicleMemo,
-    sc: &Scenario,
-    k: f64,
-) -> YearResult {
-    let d = m.draws.take().expect("VehicleMemo::draws first");
-    let mut lookup = Lookup {
-        trips: Some(std::mem::take(&mut m.trips)),
-        hits: 0,
-        misses: 0,
-    };
-    let r = year_with(w, cy, &d, sc, k, &mut lookup);
-    m.trips = lookup.trips.unwrap_or_default();
-    m.hits += lookup.hits;
-    m.misses += lookup.misses;
-    m.draws = Some(d);
-    r
-}
-
-/// The trips of a year's simulation: looked up in a vehicle's memo, or
-/// (`trips: None`) always simulated.
-#[derive(Default)]
-struct Lookup {
-    trips: Option<std::collections::HashMap<TripKey, Leg>>,
-    hits: u64,
-    misses: u64,
-}
-
-impl Lookup {
-    /// The trip of `key`, simulated by `run` unless the memo has it.
-    fn get(&mut self, key: TripKey, run: impl FnOnce() -> Leg) -> Leg {
-        let Some(map) = &mut self.trips else {
-            return run();
-        };
-        if let Some(x) = map.get(&key) {
-            self.hits += 1;
-            return *x;
-        }
-        self.misses += 1;
-        let x = run();
-        map.insert(key, x);
-        x
-    }
-}
-
-fn year_with(
+pub(super) fn year_with(
     w: &World,
     cy: &ClassYear,
     d: &Draws,
@@ -525,19 +409,26 @@ fn year_with(
             limit: limit_kw,
             eta,
         };
-        let plugged = stay(
-            w,
-            cy,
-            sc,
-            &mut s,
-            &mut r,
-            place,
-            arrived,
-            dep,
-            Some(trip),
-            kw,
-            next_home_km,
-        );
+        // The first trip of the year starts at SoC 0.8 (§15.2): the time
+        // before it is not simulated (a stay there would charge every
+        // vehicle of the fleet from the year's first instant at once).
+        let plugged = if i == 0 {
+            None
+        } else {
+            stay(
+                w,
+                cy,
+                sc,
+                &mut s,
+                &mut r,
+                place,
+                arrived,
+                dep,
+                Some(trip),
+                kw,
+                next_home_km,
+            )
+        };
         if s.t_batt.is_nan() {
             // The first trip of the year starts at ambient (§15.2).
             s.t_batt = w.weather.at(dep);
@@ -587,7 +478,8 @@ fn year_with(
         arrived = arrival.min(end);
         free_from = arrival + 15.0 * 60.0;
     }
-    // The last stay runs to the end of the year.
+    // The last stay runs to the end of the year (a vehicle that never
+    // departs keeps its start state).
     let kw = StayKw {
         home: r.home_kw,
         work: r.work_kw,
@@ -595,9 +487,11 @@ fn year_with(
         limit: limit_kw,
         eta,
     };
-    stay(
-        w, cy, sc, &mut s, &mut r, place, arrived, end, None, kw, 0.0,
-    );
+    if r.totals.trips > 0 {
+        stay(
+            w, cy, sc, &mut s, &mut r, place, arrived, end, None, kw, 0.0,
+        );
+    }
     r.totals.end_soc = s.soc;
     r.totals.stored_charged_kwh = r.totals.wall_kwh.iter().sum::<f64>() * eta;
     r

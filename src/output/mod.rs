@@ -63,7 +63,8 @@ pub use write::{
     encode_cells, encode_parquet, encode_partitioned_summary, encode_partitioned_timeseries,
     first_u64, part_file_name, read_part, read_table, table_parts, write_cells, write_chunk_files,
     write_encoded, write_parquet_atomic, write_partitioned_summary, write_partitioned_timeseries,
-    EncodedFile, FileInfo, CELLS_TABLE, SMALL_FILE_ROWS, SUMMARY_TABLE, TIMESERIES_TABLE,
+    EncodedFile, FileInfo, HivePartition, CELLS_TABLE, SMALL_FILE_ROWS, SUMMARY_TABLE,
+    TIMESERIES_TABLE,
 };
 
 use arrow_schema::ArrowError;

@@ -300,7 +300,7 @@ fn partition_keys<'a>(
 }
 
 /// Decoded `(key, value)` pairs of a file's Hive partition directories.
-type HivePartition = Vec<(String, String)>;
+pub type HivePartition = Vec<(String, String)>;
 
 /// Every `.parquet` file under `dir` (temporaries skipped), with the
 /// decoded Hive partition `(key, value)` pairs of its directories, sorted by path.
@@ -360,7 +360,7 @@ pub fn read_table(root: &Path, table: &str) -> Result<Vec<RecordBatch>> {
 
 /// The Parquet files under `<root>/<table>` in path order, each with its
 /// Hive partition (key, value) pairs; none for a missing table.
-pub fn table_parts(root: &Path, table: &str) -> Result<Vec<(PathBuf, Vec<(String, String)>)>> {
+pub fn table_parts(root: &Path, table: &str) -> Result<Vec<(PathBuf, HivePartition)>> {
     let dir = root.join(table);
     if !dir.exists() {
         return Ok(Vec::new());
