@@ -129,7 +129,6 @@ fn charging_closes_energy_matches_demand_and_orders_strategies() {
 
     // Per vehicle-year: stored charged − driving debit = SoC change × capacity.
     let mut wall_by: BTreeMap<(String, String), f64> = BTreeMap::new();
-    let mut km_by: BTreeMap<String, (f64, f64)> = BTreeMap::new();
     let mut overrides = 0u64;
     for (keys, v) in table(&a, "vehicles") {
         let (st, dr, s0, s1, cap) = (
@@ -173,11 +172,6 @@ fn charging_closes_energy_matches_demand_and_orders_strategies() {
             *wall_by
                 .entry((keys["strategy"].clone(), class.value(i).to_string()))
                 .or_default() += (wall.value(i) + pre.value(i)) * rep.value(i);
-            if keys["strategy"] == "immediate" {
-                let e = km_by.entry(class.value(i).to_string()).or_default();
-                e.0 += km.value(i);
-                e.1 += 1.0;
-            }
             overrides += ov.value(i);
         }
     }

@@ -227,7 +227,7 @@ pub(super) fn class_names(inp: &Inputs) -> Vec<String> {
 }
 
 /// Reads and checks everything before a vehicle is simulated.
-fn prepare(spec_path: &Path, opts: &Options) -> Result<Inputs, ChargingError> {
+pub(super) fn prepare(spec_path: &Path, opts: &Options) -> Result<Inputs, ChargingError> {
     let text = read(spec_path)?;
     let src = spec_path.display().to_string();
     let mut spec = ChargingSpec::parse(&text, &src)?;
@@ -526,7 +526,7 @@ fn split(n: u64, years: &[(f64, u64)]) -> Vec<u64> {
 
 /// `k_class` per class (§15.3): annual km / the mean unscaled annual km of
 /// the class's sampled vehicles.
-fn scale_factors(inp: &Inputs) -> (Vec<f64>, Vec<String>) {
+pub(super) fn scale_factors(inp: &Inputs) -> (Vec<f64>, Vec<String>) {
     let names = class_names(inp);
     let mut km = vec![(0.0, 0u64); names.len()];
     for (cy, &n) in inp.class_years.iter().zip(&inp.counts) {

@@ -858,3 +858,7 @@ fn conditions(w: &World, cy: &ClassYear, s: &State, heating: HeatingStrategy) ->
         ghg: cy.ghg,
     }
 }
+
+#[cfg(test)]
+#[path = "year_tests.rs"]
+mod tests;
