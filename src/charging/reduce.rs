@@ -160,7 +160,9 @@ fn reduce_scenario(
 
     let mut sums: Vec<Sums> = inp.class_years.iter().map(|_| Sums::new(slots)).collect();
     read_sums(root, sc, &mut sums)?;
-    let mut extra: Vec<Vec<SlotPiece>> = vec![Vec::new(); total];
+    // `smart`'s placed pieces per vehicle, as (slot, nWh) (their sums are
+    // added as they are placed): the one thing of the fleet held here.
+    let mut extra: Vec<Vec<(u32, u64)>> = vec![Vec::new(); total];
     if sc.strategy == Strategy::Smart {
         // The level: the signal plus the fleet's inflexible demand (every class).
         let signal = inp.signal.as_ref().expect("checked: smart has a signal");
@@ -184,10 +186,10 @@ fn reduce_scenario(
                 stay,
             }));
         }
-        place_all(to_place, &mut level, &mut extra);
-        for (&(cyi, _, _), e) in by_v.iter().zip(&extra) {
-            sums[cyi].add(e);
-        }
+        place_all(to_place, &mut level, |v, p| {
+            sums[by_v[v].0].add(std::slice::from_ref(&p));
+            extra[v].push((p.slot, p.nwh));
+        });
     }
     let mut stats: Vec<ProfileStats> = classes.iter().map(|_| ProfileStats::new(slots)).collect();
     let (mut kw, mut all) = (Vec::new(), Vec::new());
@@ -196,7 +198,7 @@ fn reduce_scenario(
         let ((cyi, _, station), e) = (by_v[v], &extra[v]);
         let cy = &inp.class_years[cyi];
         all.clear();
-        all.extend(profile.iter().map(|&(slot, nwh)| SlotPiece {
+        all.extend(profile.iter().chain(e).map(|&(slot, nwh)| SlotPiece {
             slot,
             loc: 0,
             nwh,
@@ -204,7 +206,6 @@ fn reduce_scenario(
             charging: 0,
         }));
         if !e.is_empty() {
-            all.extend_from_slice(e);
             all.sort_by_key(|p| p.slot);
         }
         vehicle_kw(&all, &mut kw);

@@ -27,17 +27,26 @@ pub struct ToPlace {
 }
 
 /// Places every stay; `level` (MW per slot: the signal plus the fleet's
-/// inflexible demand) is raised by what is placed. Each piece goes to its
-/// vehicle's list in `out` (indexed by [`ToPlace::vehicle`]).
-pub fn place_all(mut stays: Vec<ToPlace>, level: &mut [f64], out: &mut [Vec<SlotPiece>]) {
+/// inflexible demand) is raised by what is placed. Each piece is handed to
+/// `sink` with its vehicle ([`ToPlace::vehicle`]), in placement order.
+pub fn place_all(
+    mut stays: Vec<ToPlace>,
+    level: &mut [f64],
+    mut sink: impl FnMut(usize, SlotPiece),
+) {
     stays.sort_by(|a, b| {
         (a.stay.day, a.order, a.vehicle)
             .cmp(&(b.stay.day, b.order, b.vehicle))
             .then(a.stay.t_in.total_cmp(&b.stay.t_in))
     });
     let mut caps = Vec::new();
+    let mut out = Vec::new();
     for p in &stays {
-        place_one(p, level, &mut caps, &mut out[p.vehicle]);
+        out.clear();
+        place_one(p, level, &mut caps, &mut out);
+        for &x in &out {
+            sink(p.vehicle, x);
+        }
     }
 }
 
@@ -137,7 +146,7 @@ mod tests {
             stay: stay(0.0, 3600.0, 2.0, 11.0),
         };
         let mut out = vec![Vec::new()];
-        place_all(vec![p], &mut level, &mut out);
+        place_all(vec![p], &mut level, |v, x| out[v].push(x));
         let kwh: f64 = out[0].iter().map(|x| x.nwh as f64 / NWH_PER_KWH).sum();
         assert!((kwh - 2.0).abs() < 1e-9);
         // 8 MW fill: slot 1 from 4 to λ, slot 2 from 6 to λ: (λ−4 + λ−6)/4 = 2 → λ = 9.
@@ -155,7 +164,7 @@ mod tests {
             stay: stay(0.0, 1800.0, 3.0, 4.0),
         };
         let mut out = vec![Vec::new()];
-        place_all(vec![p], &mut level, &mut out);
+        place_all(vec![p], &mut level, |v, x| out[v].push(x));
         // 1 kWh fits in slot 0 at 4 kW; the remaining 2 kWh go to slot 1 (cap 1 kWh): all it takes.
         let by_slot: Vec<f64> = out[0].iter().map(|x| x.nwh as f64 / NWH_PER_KWH).collect();
         assert!((by_slot[0] - 1.0).abs() < 1e-9);
