@@ -145,9 +145,12 @@ mod tests {
             represents: 1000.0,
             stay: stay(0.0, 3600.0, 2.0, 11.0),
         };
-        let mut out = vec![Vec::new()];
-        place_all(vec![p], &mut level, |v, x| out[v].push(x));
-        let kwh: f64 = out[0].iter().map(|x| x.nwh as f64 / NWH_PER_KWH).sum();
+        let mut out = Vec::new();
+        place_all(vec![p], &mut level, |v, x| {
+            assert_eq!(v, 0);
+            out.push(x)
+        });
+        let kwh: f64 = out.iter().map(|x| x.nwh as f64 / NWH_PER_KWH).sum();
         assert!((kwh - 2.0).abs() < 1e-9);
         // 8 MW fill: slot 1 from 4 to λ, slot 2 from 6 to λ: (λ−4 + λ−6)/4 = 2 → λ = 9.
         assert!((level[1] - 9.0).abs() < 1e-9 && (level[2] - 9.0).abs() < 1e-9);
@@ -163,10 +166,13 @@ mod tests {
             represents: 1.0,
             stay: stay(0.0, 1800.0, 3.0, 4.0),
         };
-        let mut out = vec![Vec::new()];
-        place_all(vec![p], &mut level, |v, x| out[v].push(x));
+        let mut out = Vec::new();
+        place_all(vec![p], &mut level, |v, x| {
+            assert_eq!(v, 0);
+            out.push(x)
+        });
         // 1 kWh fits in slot 0 at 4 kW; the remaining 2 kWh go to slot 1 (cap 1 kWh): all it takes.
-        let by_slot: Vec<f64> = out[0].iter().map(|x| x.nwh as f64 / NWH_PER_KWH).collect();
+        let by_slot: Vec<f64> = out.iter().map(|x| x.nwh as f64 / NWH_PER_KWH).collect();
         assert!((by_slot[0] - 1.0).abs() < 1e-9);
         assert!((by_slot[1] - 1.0).abs() < 1e-9);
     }
