@@ -169,7 +169,7 @@ pub fn add_profile(
     while a < t1 && s < slots {
         let b = ((s + 1) as f64 * SLOT_S).min(t1);
         let frac = ((b - a) / SLOT_S * PPB).round() as u64;
-        let nwh = (energy(a, b) * NWH_PER_KWH).round().max(0.0) as u64;
+        let nwh = to_nwh(energy(a, b));
         kwh += nwh as f64 / NWH_PER_KWH;
         out.push(SlotPiece {
             slot: s as u32,

@@ -56,66 +56,61 @@ pub struct VehicleMemo {
     vehicle: Option<u64>,
     draws: Option<Draws>,
     trips: HashMap<TripKey, Leg>,
-    /// Trip simulations looked up and run.
+    /// Trip legs looked up.
     pub hits: u64,
-    /// Trip simulations run.
+    /// Trip legs simulated.
     pub misses: u64,
 }
 
 impl VehicleMemo {
-    /// The draws of vehicle `v` (index `index` of `cy`), drawn once; a memo
-    /// of another vehicle is cleared first.
-    pub fn draws(&mut self, w: &World, cy: &ClassYear, v: u64, index: u64) -> &Draws {
+    /// [`super::year::simulate_year`] of vehicle `v` (index `index` of
+    /// `cy`) under scenario `sc` with distance scale `k`: its draws drawn
+    /// once, its trips looked up. A memo of another vehicle is cleared
+    /// first.
+    pub fn year(
+        &mut self,
+        w: &World,
+        cy: &ClassYear,
+        (v, index): (u64, u64),
+        sc: &Scenario,
+        k: f64,
+    ) -> YearResult {
         if self.vehicle != Some(v) {
             self.vehicle = Some(v);
             self.trips.clear();
             self.draws = None;
         }
-        self.draws.get_or_insert_with(|| draw_vehicle(w, cy, index))
+        let d = self.draws.get_or_insert_with(|| draw_vehicle(w, cy, index));
+        let mut lookup = Lookup {
+            trips: Some(&mut self.trips),
+            hits: 0,
+            misses: 0,
+        };
+        let r = year_with(w, cy, d, sc, k, &mut lookup);
+        self.hits += lookup.hits;
+        self.misses += lookup.misses;
+        r
     }
 
-    /// The draws drawn by [`VehicleMemo::draws`].
-    pub fn draws_ref(&self) -> &Draws {
-        self.draws.as_ref().expect("VehicleMemo::draws first")
+    /// The draws of the vehicle of the last [`VehicleMemo::year`].
+    pub fn draws(&self) -> &Draws {
+        self.draws.as_ref().expect("VehicleMemo::year first")
     }
-}
-
-/// [`simulate_year`] of the vehicle whose memo `m` holds (its draws drawn
-/// by [`VehicleMemo::draws`] first), looking its trips up there.
-pub fn simulate_year_memo(
-    w: &World,
-    cy: &ClassYear,
-    m: &mut VehicleMemo,
-    sc: &Scenario,
-    k: f64,
-) -> YearResult {
-    let d = m.draws.take().expect("VehicleMemo::draws first");
-    let mut lookup = Lookup {
-        trips: Some(std::mem::take(&mut m.trips)),
-        hits: 0,
-        misses: 0,
-    };
-    let r = year_with(w, cy, &d, sc, k, &mut lookup);
-    m.trips = lookup.trips.unwrap_or_default();
-    m.hits += lookup.hits;
-    m.misses += lookup.misses;
-    m.draws = Some(d);
-    r
 }
 
 /// The trips of a year's simulation: looked up in a vehicle's memo, or
 /// (`trips: None`) always simulated.
 #[derive(Default)]
-pub(super) struct Lookup {
-    trips: Option<HashMap<TripKey, Leg>>,
+pub(super) struct Lookup<'a> {
+    trips: Option<&'a mut HashMap<TripKey, Leg>>,
     hits: u64,
     misses: u64,
 }
 
-impl Lookup {
+impl Lookup<'_> {
     /// The trip of `key`, simulated by `run` unless the memo has it.
     pub(super) fn get(&mut self, key: TripKey, run: impl FnOnce() -> Leg) -> Leg {
-        let Some(map) = &mut self.trips else {
+        let Some(map) = self.trips.as_deref_mut() else {
             return run();
         };
         if let Some(x) = map.get(&key) {

@@ -578,7 +578,7 @@ mod tests {
 
     #[test]
     fn the_trip_memo_changes_nothing_and_serves_the_strategies_of_equal_energy() {
-        use crate::charging::memo::{simulate_year_memo, VehicleMemo};
+        use crate::charging::memo::VehicleMemo;
         use crate::charging::year::{draw_vehicle, simulate_year};
         let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("charging/germany-2030.toml");
         let opts = Options {
@@ -593,8 +593,7 @@ mod tests {
         let mut misses = Vec::new();
         let mut years = Vec::new();
         for sc in &inp.scenarios {
-            memo.draws(w, cy, 0, 0);
-            let with = simulate_year_memo(w, cy, &mut memo, sc, 1.3);
+            let with = memo.year(w, cy, (0, 0), sc, 1.3);
             let d = draw_vehicle(w, cy, 0);
             // Bit for bit what the year gives without the memo.
             assert_eq!(with, simulate_year(w, cy, &d, sc, 1.3), "{:?}", sc.strategy);

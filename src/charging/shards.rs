@@ -16,7 +16,7 @@
 //! and the run-wide `k_class`, which every shard computes over all
 //! vehicles), so a part's bytes do not depend on threads or shards.
 
-use super::memo::{simulate_year_memo, VehicleMemo};
+use super::memo::VehicleMemo;
 use super::partial::{encode_chunk, ChunkPartials};
 use super::run::{Inputs, Options};
 use super::spec::{Scenario, Strategy};
@@ -236,9 +236,7 @@ fn simulate_chunk(
                 let (cyi, i) = locate(offsets, &inp.counts, v);
                 let cy = &inp.class_years[cyi];
                 let kc = k_class[cy.class_index];
-                m.draws(w, cy, v, i);
-                let r = simulate_year_memo(w, cy, m, sc, kc);
-                (v, cyi, i, r)
+                (v, cyi, i, m.year(w, cy, (v, i), sc, kc))
             })
         })
         .collect();
@@ -248,7 +246,7 @@ fn simulate_chunk(
     let results: Vec<_> = years
         .into_iter()
         .zip(memos.iter())
-        .map(|((v, cyi, i, r), m)| (v, cyi, i, m.draws_ref(), r))
+        .map(|((v, cyi, i, r), m)| (v, cyi, i, m.draws(), r))
         .collect();
     let file = output::part_file_name(k as u32, n as u32, chunk);
     let rows: Vec<VehicleRow> = results

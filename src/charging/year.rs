@@ -327,7 +327,7 @@ pub(super) fn year_with(
     d: &Draws,
     sc: &Scenario,
     k: f64,
-    memo: &mut Lookup,
+    memo: &mut Lookup<'_>,
 ) -> YearResult {
     let v = &cy.vehicle;
     let b = &v.battery;
@@ -681,7 +681,7 @@ fn drive(
     base: usize,
     heating: HeatingStrategy,
     trace: &mut Vec<f64>,
-    memo: &mut Lookup,
+    memo: &mut Lookup<'_>,
 ) -> f64 {
     let v = &cy.vehicle;
     let b = &v.battery;
