@@ -117,6 +117,8 @@ fn orientation(
         vehicle: vehicle.into(),
         cycle: Some(cycle.into()),
         heating,
+        // The orientation figures (MODEL.md §13.6) are the 2021 model's.
+        variant: evsweep::sim::Variant::Paper2021,
         ..TripConfig::default()
     };
     let resolved = cfg.resolve(&root(), None).unwrap();

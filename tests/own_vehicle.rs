@@ -259,7 +259,12 @@ fn a_bench_trip_says_what_it_ran() {
         .next()
         .unwrap()
         .to_string();
-    // −6.7 °C: 20 °F (docs/MODEL.md §14.4).
+    // −6.7 °C: 20 °F (docs/MODEL.md §14.4); the default variant and the
+    // preset's component set are named.
+    assert!(
+        head.contains("| extended | paper2021 components |"),
+        "{head}"
+    );
     assert!(
         head.contains("bench epa_cold") && head.contains("-6.7 °C"),
         "{head}"
@@ -278,7 +283,9 @@ fn a_bench_trip_says_what_it_ran() {
     assert_eq!(j["inputs"]["cycle"], "udds");
     assert_eq!(j["inputs"]["seed"], 7);
     assert_eq!(j["inputs"]["vehicle"], "small_car");
-    assert_eq!(j["inputs"]["variant"], "paper2021");
+    // No --variant: the default is the extended model (issue 26).
+    assert_eq!(j["inputs"]["variant"], "extended");
+    assert_eq!(j["component_set"], "paper2021");
 }
 
 /// An axis that changes no cell (c_w on a truck whose c_w·A is given as

@@ -80,13 +80,14 @@ fn add_rows(b: &RecordBatch, out: &mut BTreeMap<String, Vec<String>>) {
 }
 
 /// Runs the binary in `dir`; panics with its stderr unless it succeeds.
-pub fn run_ok(dir: &Path, args: &[&str]) {
+pub fn run_ok(dir: &Path, args: &[&str]) -> std::process::Output {
     let out = evsweep(dir, args);
     assert!(
         out.status.success(),
         "{args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
+    out
 }
 
 #[test]
@@ -94,7 +95,7 @@ fn paper_sweep_reads_back_with_units_and_partitions() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let spec = root().join("sweeps/paper-2021.toml");
-    run_ok(
+    let run = run_ok(
         &root(),
         &[
             "run",
@@ -104,6 +105,16 @@ fn paper_sweep_reads_back_with_units_and_partitions() {
             "--quiet",
         ],
     );
+    // The 2021 model has no cabin heating: one line names the cold cells,
+    // winter (January, 0.9 °C) and transition (October, 9.4 °C, DWD
+    // normals) below 10 °C, summer (July, 18.3 °C) not: 2 × 12 of 36.
+    let err = String::from_utf8_lossy(&run.stderr);
+    let notes: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("without cabin heating"))
+        .collect();
+    assert_eq!(notes.len(), 1, "{err}");
+    assert!(notes[0].contains("24 of 36 cells"), "{}", notes[0]);
     let sweep = out.join("paper-2021");
     let summary = read_table(&sweep, "summary").unwrap();
     let n: usize = summary.iter().map(|b| b.num_rows()).sum();

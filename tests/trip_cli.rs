@@ -12,6 +12,9 @@ fn winter_truck_trip_accessories_follow_the_model() {
             "trip",
             "--vehicle",
             "small_truck",
+            // The accessory lines of the 2021 model (MODEL.md §8).
+            "--variant",
+            "paper2021",
             "--driver",
             "passive",
             "--season",
@@ -306,8 +309,10 @@ fn extension_switches_compose_the_extended_variant() {
             .as_f64()
             .unwrap()
     };
-    let paper = energy(&[]);
+    let paper = energy(&["--variant", "paper2021"]);
     let extended = energy(&["--variant", "extended"]);
+    // A trip that names no variant runs the extended model.
+    assert_eq!(energy(&[]), extended);
     let all_off = energy(&[
         "--variant",
         "extended",
@@ -323,9 +328,48 @@ fn extension_switches_compose_the_extended_variant() {
     // In a German winter each switch alone costs energy (heating the cabin,
     // a tire that starts at the cold ambient), and all together cost more.
     for switch in ["--cabin-climate", "--weather-tire-temperature"] {
-        let one = energy(&[switch, "true"]);
+        let one = energy(&["--variant", "paper2021", switch, "true"]);
         assert!(one > paper && one < extended, "{switch}: {one}");
     }
     // Colder, denser air in winter: more drag work.
-    assert!(energy(&["--air-density-uses-temperature"]) > paper);
+    assert!(energy(&["--variant", "paper2021", "--air-density-uses-temperature"]) > paper);
+}
+
+/// A cold trip without the cabin model says so in one line on stderr; the
+/// default (extended) model, a summer trip and a bench do not.
+#[test]
+fn a_cold_trip_without_cabin_heating_says_so() {
+    let note = |args: &[&str]| {
+        let out = evsweep(&root(), args);
+        assert!(out.status.success(), "{args:?}");
+        String::from_utf8_lossy(&out.stderr)
+            .lines()
+            .filter(|l| l.contains("without cabin heating"))
+            .count()
+    };
+    assert_eq!(
+        note(&["trip", "--season", "winter", "--variant", "paper2021"]),
+        1
+    );
+    assert_eq!(
+        note(&["trip", "--season", "winter", "--cabin-climate", "false"]),
+        1
+    );
+    assert_eq!(note(&["trip", "--season", "winter"]), 0);
+    assert_eq!(
+        note(&["trip", "--season", "summer", "--variant", "paper2021"]),
+        0
+    );
+    assert_eq!(
+        note(&[
+            "trip",
+            "--bench",
+            "epa",
+            "--cycle",
+            "udds",
+            "--variant",
+            "paper2021"
+        ]),
+        0
+    );
 }

@@ -122,6 +122,16 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     }
     let plan = load_with(&args.spec, args.max_cells, &args.set)?;
     warn_idle_axes(&plan);
+    if let Some((cold, n)) = crate::sweep::cold_cells_without_cabin(&plan) {
+        if cold > 0 {
+            eprintln!(
+                "evsweep: note: {}: {cold} of {n} cells run below {} °C without cabin heating \
+                 (variant paper2021 or cabin_climate = false; `variant = \"extended\"` heats the cabin)",
+                plan.source_name,
+                crate::sim::config::COLD_WITHOUT_CABIN_C
+            );
+        }
+    }
     let validate = t0.elapsed();
     let opts = RunOptions {
         out: args.out.clone(),

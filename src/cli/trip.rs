@@ -84,8 +84,10 @@ pub struct TripArgs {
     /// Battery heating: none, preheat, en_route, auto, optimal.
     #[arg(long, default_value = "auto", value_parser = parse_heating)]
     heating: HeatingStrategy,
-    /// Model variant: paper2021 or extended.
-    #[arg(long, default_value = "paper2021", value_parser = parse_variant)]
+    /// Model variant: extended (the default: cabin climate, battery
+    /// thermal management, weather-driven tires) or paper2021 (the 2021 model
+    /// as published).
+    #[arg(long, default_value = "extended", value_parser = parse_variant)]
     variant: Variant,
     /// Technology year (base mass interpolated).
     #[arg(long, default_value_t = 2020.0)]
@@ -322,6 +324,14 @@ pub fn run(args: TripArgs) -> Result<(), CliError> {
         config = c;
         trip
     };
+    if trip.omits_cabin_heating_in_cold() {
+        eprintln!(
+            "evsweep: note: variant {} runs this trip below {} °C without cabin heating \
+             (`--variant extended` or `--cabin-climate true` heats the cabin)",
+            config.variant.name(),
+            crate::sim::config::COLD_WITHOUT_CABIN_C
+        );
+    }
     let mut records: Vec<StepRecord> = Vec::new();
     let bench = config.bench.is_bench();
     let summary = if args.timeseries.is_some() || bench {
@@ -353,6 +363,8 @@ pub fn run(args: TripArgs) -> Result<(), CliError> {
             /// What the trip was run with (vehicle, cycle, climate,
             /// variant, bench, seed …), as a sweep's `[base]` would give it.
             inputs: &'a TripConfig,
+            /// The vehicle's component set (MODEL.md §14.2, §16.2).
+            component_set: &'static str,
             #[serde(flatten)]
             summary: &'a TripSummary,
             #[serde(skip_serializing_if = "Option::is_none")]
@@ -362,13 +374,15 @@ pub fn run(args: TripArgs) -> Result<(), CliError> {
         }
         let w = WithLosses {
             inputs: &config,
+            component_set: trip.vehicle.component_set.name(),
             summary: &summary,
             bench: bench.then(|| config.bench.name()),
             losses,
         };
         serde_json::to_string_pretty(&w).map_err(CliError::runtime)? + "\n"
     } else {
-        let mut t = summary_table(&config, &trip.route.cycle_name, &summary);
+        let set = trip.vehicle.component_set.name();
+        let mut t = summary_table(&config, &trip.route.cycle_name, set, &summary);
         if let Some(l) = losses {
             bench_table(&mut t, config.bench, &summary, &l);
         }
@@ -432,7 +446,7 @@ fn write_timeseries(
         .map_err(|e| CliError::runtime_chain(&e))
 }
 
-fn summary_table(c: &TripConfig, cycle: &str, s: &TripSummary) -> String {
+fn summary_table(c: &TripConfig, cycle: &str, set: &str, s: &TripSummary) -> String {
     let mut o = String::new();
     let when = match (c.month, c.day, c.departure_h) {
         (Some(m), Some(d), Some(h)) => format!(
@@ -461,13 +475,14 @@ fn summary_table(c: &TripConfig, cycle: &str, s: &TripSummary) -> String {
     };
     let _ = writeln!(
         o,
-        "evsweep trip: {} | {} | {} | {} | {} terrain | {} | {}",
+        "evsweep trip: {} | {} | {} | {} | {} terrain | {} | {} components | {}",
         c.vehicle,
         cycle,
         when,
         place,
         terrain,
         c.variant.name(),
+        set,
         s.status.name()
     );
     let mut row = |k: &str, v: String| {

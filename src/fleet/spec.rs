@@ -60,7 +60,7 @@ pub struct FleetSpec {
     /// Climate the fleet drives in: the sweep's cells must have this `climate`.
     pub climate: String,
     /// Model variant of the cells, real-world and type-approval alike
-    /// (default `paper2021`, the 2021 model as published).
+    /// (default `extended`, as for trips and sweeps; MODEL.md introduction).
     pub variant: Variant,
     /// Which sweep cells stand for each calendar month.
     pub months: MonthMap,

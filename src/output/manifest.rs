@@ -15,8 +15,10 @@ use std::time::{SystemTime, UNIX_EPOCH};
 /// Version of the output layout and schemas; bumped when a reader of the
 /// old layout would misread the new one. 2: `chunks_done` maps each chunk
 /// to its [`ChunkRecord`] (was a list of chunk numbers), and a shard can be
-/// `interrupted`.
-pub const SCHEMA_VERSION: u32 = 2;
+/// `interrupted`. 3: a spec that names no variant runs `extended` (it ran
+/// `paper2021`), so a folder of 2 is not resumed: its cells of an unnamed
+/// variant ran another model under the same ids.
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// File name of the manifest in a sweep root.
 pub const MANIFEST_FILE: &str = "manifest.json";

@@ -788,7 +788,18 @@ fn manifest_round_trip() {
     .unwrap();
     assert!(matches!(
         Manifest::read(&root),
-        Err(OutputError::SchemaVersion { found: 3, .. })
+        Err(OutputError::SchemaVersion { found, .. }) if found == SCHEMA_VERSION + 1
+    ));
+    // And so is the older one whose unnamed variant was paper2021.
+    newer["schema_version"] = serde_json::json!(2);
+    std::fs::write(
+        root.join(MANIFEST_FILE),
+        serde_json::to_vec(&newer).unwrap(),
+    )
+    .unwrap();
+    assert!(matches!(
+        Manifest::read(&root),
+        Err(OutputError::SchemaVersion { found: 2, supported: 3, .. })
     ));
     std::fs::write(root.join(MANIFEST_FILE), b"{ not json").unwrap();
     let e = Manifest::read(&root).unwrap_err();

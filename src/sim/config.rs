@@ -187,7 +187,7 @@ impl Default for TripConfig {
             heating: HeatingStrategy::Auto,
             start_soc: None,
             technology_year: 2020.0,
-            variant: Variant::Paper2021,
+            variant: Variant::Extended,
             cabin_climate: None,
             battery_thermal_management: None,
             weather_tire_temperature: None,
@@ -265,6 +265,25 @@ pub struct ResolvedTrip {
     pub route: Arc<Route>,
     /// Conditions and strategies.
     pub conditions: Conditions,
+}
+
+/// Below this mean ambient, °C, a trip with accessories on needs cabin
+/// heating; a model without it (`paper2021`, or `cabin_climate = false`)
+/// leaves that energy out, and `trip` and `run` say so in one line
+/// (issue 26: a German winter trip by the 2021 model is +10 % over summer,
+/// by `extended` +45 %). 10 °C is where §8's heating line sets in.
+pub const COLD_WITHOUT_CABIN_C: f64 = 10.0;
+
+impl ResolvedTrip {
+    /// Whether this trip runs with its accessories on, without the cabin
+    /// model, at a mean ambient below [`COLD_WITHOUT_CABIN_C`]: a winter
+    /// figure without cabin heating. Benches (accessories off) never are.
+    pub fn omits_cabin_heating_in_cold(&self) -> bool {
+        let c = &self.conditions;
+        let a = &self.route.ambient_c;
+        let mean = a.iter().sum::<f64>() / a.len().max(1) as f64;
+        c.accessories_on && !c.extensions.cabin_climate && mean < COLD_WITHOUT_CABIN_C
+    }
 }
 
 fn read(path: &Path) -> Result<String, ConfigError> {

@@ -42,10 +42,14 @@ use summary::{TripStatus, TripSummary};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Variant {
-    /// The 2021 model as specified (default).
-    #[default]
+    /// The 2021 model as specified: no cabin heating, a fixed battery
+    /// heater, tires at the season's temperature. The paper's reference
+    /// sweeps name it explicitly.
     Paper2021,
-    /// Every extension on: cabin climate, battery thermal management, weather-driven tire temperature.
+    /// Every extension on: cabin climate, battery thermal management,
+    /// weather-driven tire temperature. The default (issue 26: a winter
+    /// trip without cabin heating is not the real world a user asks for).
+    #[default]
     Extended,
 }
 

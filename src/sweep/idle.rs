@@ -2,7 +2,8 @@
 //! the same vehicle (a `body.drag_coefficient` axis on a vehicle whose
 //! `cw_area_m2` or coast-down overrides it), so that the sweep's rows along
 //! it are copies. `evsweep expand` and `evsweep run` warn about them. Reads
-//! nothing: the plan's resolver has every vehicle cached.
+//! nothing: the plan's resolver has every vehicle cached. Also the cells
+//! that run a cold trip without cabin heating, which `run` notes.
 
 use super::paths::VEHICLE_PREFIX;
 use super::{Plan, Resolver};
@@ -78,4 +79,25 @@ pub fn idle_axes(plan: &Plan) -> Vec<String> {
         }
     }
     out
+}
+
+/// How many of the plan's cells run below 10 °C mean ambient with their
+/// accessories on but without the cabin model (the `paper2021` variant or
+/// `cabin_climate = false`), as `Some((cold, checked))`; `None` for grids
+/// too large to check or sampled designs.
+pub fn cold_cells_without_cabin(plan: &Plan) -> Option<(u64, u64)> {
+    let grid = &plan.grid;
+    // Each check builds the cell's route: bounded below the idle check's.
+    if grid.len() > MAX_CHECKED_CELLS / 4 || plan.spec.sample.is_some() {
+        return None;
+    }
+    let r = Resolver::new(plan);
+    let (mut cold, mut checked) = (0, 0);
+    for i in 0..grid.len() {
+        if let Ok(trip) = r.resolve(&grid.cell(i)) {
+            checked += 1;
+            cold += u64::from(trip.omits_cabin_heating_in_cold());
+        }
+    }
+    Some((cold, checked))
 }

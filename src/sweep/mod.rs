@@ -31,7 +31,7 @@ mod tests;
 pub use cell::{cell_id, CellId, ParamValue};
 pub use error::{chain as error_chain, line_col, CellError, Location, ShardError, SpecError};
 pub use grid::{parse_shard, Cell, Grid};
-pub use idle::idle_axes;
+pub use idle::{cold_cells_without_cabin, idle_axes};
 pub use paths::{ROUTE_FIELDS, TRIP_FIELDS, VEHICLE_FIELDS};
 pub use plan::{expand_report, load_spec, Plan, FULL_CHECK_MAX_CELLS};
 pub use resolve::Resolver;

@@ -548,7 +548,7 @@ mod tests {
         assert_eq!(get("climate").as_deref(), Some("germany"));
         assert_eq!(get("technology_year").as_deref(), Some("2020"));
         assert_eq!(get("conditions").as_deref(), Some("real_world"));
-        assert_eq!(get("variant").as_deref(), Some("paper2021"));
+        assert_eq!(get("variant").as_deref(), Some("extended"));
         assert_eq!(get("month"), None);
     }
 

@@ -82,7 +82,8 @@ fn base_fleet_parses_to_its_values() {
     assert_eq!(f.classes[0].stock, vec![(2020, 100), (2030, 300)]);
     assert_eq!(f.classes[0].total_stock(), 400);
     assert_eq!(f.classes[1].annual_km, 7300.0);
-    assert_eq!(f.variant, evsweep::sim::Variant::Paper2021);
+    // No `variant`: the extended model, as for trips and sweeps.
+    assert_eq!(f.variant, evsweep::sim::Variant::Extended);
 }
 
 #[test]

@@ -437,6 +437,8 @@ mod tests {
             terrain,
             head_wind_mps,
             dt_s,
+            // The 2021 tire series this test reads.
+            variant: crate::sim::Variant::Paper2021,
             ..TripConfig::default()
         };
         let mut spec = VehicleSpec::preset("small_truck").unwrap();

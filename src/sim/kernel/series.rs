@@ -560,6 +560,8 @@ mod tests {
             vehicle: "small_car".into(),
             season: Season::Winter,
             air_density_uses_temperature: true,
+            // The accessory model without the cabin, as `fresh` builds it.
+            variant: crate::sim::Variant::Paper2021,
             ..TripConfig::default()
         };
         let t = cfg.resolve(dir, None).unwrap();
