@@ -44,6 +44,40 @@ pub fn weekday(year: i32, month: u32, day: u32) -> u32 {
     (sunday0 as u32 + 6) % 7
 }
 
+/// The date and hour of day of `hour_of_year` (0-based, 0 = 1 January
+/// 00:00–01:00) in `year`: (month 1–12, day 1–31, hour 0–23). An hour past
+/// the year's end stays in 31 December's last day.
+pub fn date_of_hour(year: i32, hour_of_year: u32) -> (u32, u32, u32) {
+    let mut day = hour_of_year / 24;
+    for month in 1..=12 {
+        let n = days_in_month(year, month);
+        if day < n || month == 12 {
+            return (month, (day + 1).min(n), hour_of_year % 24);
+        }
+        day -= n;
+    }
+    unreachable!("the loop returns in December")
+}
+
+/// English month name of `month` (1–12).
+pub fn month_name(month: u32) -> &'static str {
+    const NAMES: [&str; 12] = [
+        "January",
+        "February",
+        "March",
+        "April",
+        "May",
+        "June",
+        "July",
+        "August",
+        "September",
+        "October",
+        "November",
+        "December",
+    ];
+    NAMES[(month.clamp(1, 12) - 1) as usize]
+}
+
 /// Whether a weekday (0 = Monday) is Saturday or Sunday.
 pub fn is_weekend(weekday: u32) -> bool {
     weekday >= 5
@@ -52,6 +86,17 @@ pub fn is_weekend(weekday: u32) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn hours_map_to_dates() {
+        // Hour 18 = 1 January 18:00; 59 days after 1 January is 1 March in
+        // a common year and 29 February in a leap year; 8759 = 31 Dec 23:00.
+        assert_eq!(date_of_hour(2030, 18), (1, 1, 18));
+        assert_eq!(date_of_hour(2030, 59 * 24), (3, 1, 0));
+        assert_eq!(date_of_hour(2028, 59 * 24 + 7), (2, 29, 7));
+        assert_eq!(date_of_hour(2030, 8759), (12, 31, 23));
+        assert_eq!(month_name(10), "October");
+    }
 
     #[test]
     fn known_weekdays() {

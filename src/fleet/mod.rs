@@ -7,7 +7,7 @@
 //! sweep's summaries into these rates and writes the fleet tables; the core
 //! builds without it.
 
-mod calendar;
+pub mod calendar;
 pub mod compute;
 mod simulate;
 mod spec;

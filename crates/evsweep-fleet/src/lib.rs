@@ -144,11 +144,18 @@ impl fmt::Display for FleetReport {
                 100.0 * c.gap_frac
             )?;
         }
+        let (m, d, h) = evsweep::fleet::calendar::date_of_hour(self.year, self.peak_hour_of_year);
         write!(
             f,
-            "grid demand: mean {:.0} MW, peak {:.0} MW at hour {} of {}; tables in {}",
+            "grid demand: mean {:.0} MW, peak {:.0} MW on {} {} {} at {:02}:00–{:02}:00 \
+             (local standard time; hour {} of {}); tables in {}",
             self.mean_grid_mw,
             self.peak_grid_mw,
+            d,
+            evsweep::fleet::calendar::month_name(m),
+            self.year,
+            h,
+            h + 1,
             self.peak_hour_of_year,
             self.hours,
             self.out_dir.display()
