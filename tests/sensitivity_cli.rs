@@ -390,3 +390,61 @@ fn grouped_indices_are_per_group() {
         "{e}"
     );
 }
+
+/// A constant output (a BEV's tank-to-wheel GHG is 0 on every trip) gets
+/// a note per group and no rows instead of indices of 0/0; every S1 above
+/// 1 and every interval wider than 1 in the table gets one warning line.
+#[test]
+fn constant_outputs_are_skipped_and_doubtful_indices_warned() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = write_spec(dir.path(), SPEC);
+    run(&spec, dir.path(), &[]);
+    let sweep = dir.path().join("gsa");
+    let out = evsweep(
+        &root(),
+        &[
+            "sensitivity",
+            sweep.to_str().unwrap(),
+            "--output",
+            "consumption_kwh_per_100km",
+            "--output",
+            "ghg_ttw_g_per_km",
+            "--quiet",
+        ],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let notes: Vec<&str> = err.lines().filter(|l| l.contains("is constant")).collect();
+    // One per terrain group.
+    assert_eq!(notes.len(), 2, "{err}");
+    assert!(
+        notes.iter().all(|l| l.contains("ghg_ttw_g_per_km")),
+        "{err}"
+    );
+    let batches = read_table(&sweep, "sensitivity").unwrap();
+    let mut doubtful = 0;
+    let mut rows = 0;
+    for b in &batches {
+        let col = |c: &str| b.column_by_name(c).unwrap().clone();
+        let output = col("output");
+        let f = |c: &str, r: usize| {
+            col(c)
+                .as_primitive::<arrow_array::types::Float64Type>()
+                .value(r)
+        };
+        for r in 0..b.num_rows() {
+            rows += 1;
+            assert_eq!(
+                output.as_string::<i32>().value(r),
+                "consumption_kwh_per_100km"
+            );
+            doubtful += usize::from(f("s1", r) > 1.0);
+            doubtful += usize::from(f("s1_hi", r) - f("s1_lo", r) > 1.0);
+            doubtful += usize::from(f("st_hi", r) - f("st_lo", r) > 1.0);
+        }
+    }
+    // 2 terrains × 3 parameters of the one varying output.
+    assert_eq!(rows, 2 * 3);
+    let warnings = err.lines().filter(|l| l.contains("warning:")).count();
+    assert_eq!(warnings, doubtful, "{err}");
+}

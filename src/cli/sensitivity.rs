@@ -147,6 +147,13 @@ pub fn run(args: SensitivityArgs) -> Result<(), CliError> {
             (h.analysis.clone(), files, Some(h))
         }
     };
+    // Said even with --quiet: what the tables leave out or cannot support.
+    for c in &analysis.constant {
+        eprintln!("evsweep: note: {c} is constant over the sample: no indices (skipped)");
+    }
+    for w in analysis.warnings() {
+        eprintln!("evsweep: warning: {w}");
+    }
     if let Some(h) = history
         .as_ref()
         .filter(|h| h.convergence.stop != Stop::Converged)

@@ -799,7 +799,11 @@ fn manifest_round_trip() {
     .unwrap();
     assert!(matches!(
         Manifest::read(&root),
-        Err(OutputError::SchemaVersion { found: 2, supported: 3, .. })
+        Err(OutputError::SchemaVersion {
+            found: 2,
+            supported: 3,
+            ..
+        })
     ));
     std::fs::write(root.join(MANIFEST_FILE), b"{ not json").unwrap();
     let e = Manifest::read(&root).unwrap_err();

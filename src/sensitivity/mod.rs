@@ -185,6 +185,49 @@ pub struct Analysis {
     pub rows: Vec<IndexRow>,
     /// Second-order indices (when the design has the BA matrices).
     pub pairs: Vec<PairRow>,
+    /// Outputs that are constant over a group's sample (`{group} · output`),
+    /// skipped: their indices are undefined (0/0), not zero.
+    pub constant: Vec<String>,
+}
+
+impl Analysis {
+    /// Lines for people where an estimate means little (issue 26): a first-
+    /// order index above 1 (the estimator's sampling error; an index is a
+    /// share of variance) and an interval wider than 1 (N too small).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for r in &self.rows {
+            let Measures::Sobol { s1, st } = r.measures else {
+                continue;
+            };
+            let at = || {
+                format!(
+                    "{} of {}",
+                    r.output,
+                    read::describe_group(&self.by, &r.group)
+                )
+            };
+            if s1.value > 1.0 {
+                out.push(format!(
+                    "S1 of {} is {:.3} > 1 ({}): sampling error dominates; raise N",
+                    r.parameter,
+                    s1.value,
+                    at()
+                ));
+            }
+            for (name, e) in [("S1", s1), ("ST", st)] {
+                if e.hi - e.lo > 1.0 {
+                    out.push(format!(
+                        "the {name} interval of {} spans {:.3} > 1 ({}): it says nothing; raise N",
+                        r.parameter,
+                        e.hi - e.lo,
+                        at()
+                    ));
+                }
+            }
+        }
+        out
+    }
 }
 
 /// Analyses the sweep in `sweep` (see the module docs) at the N its
@@ -205,9 +248,23 @@ pub fn estimate(o: &Outputs, n: u64, boot: Bootstrap) -> Result<Analysis, Sensit
     let names = o.sample.index_names();
     let mut rows = Vec::new();
     let mut pairs = Vec::new();
+    let mut constant = Vec::new();
     for (key, ys) in &o.groups {
         let shown = describe_group(&o.by, key);
         for (out, y) in o.outputs.iter().zip(ys) {
+            // A constant output (a BEV's tank-to-wheel GHG) has no variance
+            // to apportion: skipped with a note, not given indices of 0.
+            let used = if design.is_some() {
+                &y[..]
+            } else {
+                &y[..rows_n.min(y.len())]
+            };
+            if let Some(first) = used.first() {
+                if used.iter().all(|v| v.to_bits() == first.to_bits()) {
+                    constant.push(format!("{shown} · {out}"));
+                    continue;
+                }
+            }
             let fail = |e: gsa::EstimateError| SensitivityError::Incomplete {
                 sweep: o.sweep.clone(),
                 message: format!("{shown}, {out}: {e}"),
@@ -255,6 +312,7 @@ pub fn estimate(o: &Outputs, n: u64, boot: Bootstrap) -> Result<Analysis, Sensit
         outputs: o.outputs.clone(),
         rows,
         pairs,
+        constant,
     })
 }
 
