@@ -278,6 +278,21 @@ fn results_do_not_depend_on_threads_or_shards() {
         assert_eq!(a, c, "{table}: single run vs union of 3 shards");
     }
     assert_eq!(rows(&dir.path().join("t1/small"), "summary").len(), 48);
+    // `totals` sums exactly: the same figures, to the last digit, from one
+    // run's files and from three shards' (other files, another order).
+    for table in ["summary", "timeseries"] {
+        let t = |d: &str| {
+            let p = dir.path().join(d).join("small");
+            crate::common::json(&evsweep(
+                &root(),
+                &["totals", p.to_str().unwrap(), "--table", table],
+            ))["sums"]
+                .clone()
+        };
+        let (one, sharded) = (t("t1"), t("sh"));
+        assert!(one.as_object().is_some_and(|m| m.len() > 5), "{one}");
+        assert_eq!(one, sharded, "{table}");
+    }
     // Each shard keeps its own manifest.
     for k in 0..3 {
         assert!(dir

@@ -42,7 +42,7 @@ pub fn table_totals(root: &Path, table: &str) -> Result<TableTotals> {
             message: "no such table (expected a directory of Parquet files)".into(),
         });
     }
-    let mut acc: BTreeMap<String, Neumaier> = BTreeMap::new();
+    let mut acc: BTreeMap<String, ExactSum> = BTreeMap::new();
     let files = table_files(&dir)?;
     let mut rows = 0u64;
     for (path, _) in &files {
@@ -51,8 +51,8 @@ pub fn table_totals(root: &Path, table: &str) -> Result<TableTotals> {
             rows += batch.num_rows() as u64;
             let schema = batch.schema();
             for (field, col) in schema.fields().iter().zip(batch.columns()) {
-                if let Some(s) = column_sum(col.as_ref()) {
-                    acc.entry(field.name().clone()).or_default().add(s);
+                if is_summed(col.data_type()) {
+                    add_column(acc.entry(field.name().clone()).or_default(), col.as_ref());
                 }
             }
         }
@@ -65,64 +65,117 @@ pub fn table_totals(root: &Path, table: &str) -> Result<TableTotals> {
     })
 }
 
-/// Sum of a numeric column's non-null values; `None` for other types.
-fn column_sum(col: &dyn Array) -> Option<f64> {
-    fn sum<T: ArrowNumericType>(col: &dyn Array) -> f64
-    where
-        T::Native: Into<f64>,
-    {
-        let mut s = Neumaier::default();
+/// Whether `totals` sums a column of this type (the numeric ones).
+fn is_summed(t: &DataType) -> bool {
+    use DataType::*;
+    matches!(
+        t,
+        Int8 | Int16 | Int32 | Int64 | UInt8 | UInt16 | UInt32 | UInt64 | Float32 | Float64
+    )
+}
+
+/// Adds a numeric column's non-null values to `s`, value by value, so that
+/// no partial sum is rounded: the total is then the same however the rows
+/// are split into files and batches (sharded or not) and in whatever order.
+fn add_column(s: &mut ExactSum, col: &dyn Array) {
+    fn each<T: ArrowNumericType>(s: &mut ExactSum, col: &dyn Array, f: impl Fn(T::Native) -> f64) {
         for v in col.as_primitive::<T>().iter().flatten() {
-            s.add(v.into());
+            s.add(f(v));
         }
-        s.total()
     }
-    Some(match col.data_type() {
-        DataType::Int8 => sum::<Int8Type>(col),
-        DataType::Int16 => sum::<Int16Type>(col),
-        DataType::Int32 => sum::<Int32Type>(col),
-        DataType::UInt8 => sum::<UInt8Type>(col),
-        DataType::UInt16 => sum::<UInt16Type>(col),
-        DataType::UInt32 => sum::<UInt32Type>(col),
-        DataType::Float32 => sum::<Float32Type>(col),
-        DataType::Float64 => sum::<Float64Type>(col),
-        // 64-bit integers do not convert to f64 losslessly; sums of
-        // counts this large are exact enough as f64.
-        DataType::Int64 => col
-            .as_primitive::<Int64Type>()
-            .iter()
-            .flatten()
-            .map(|v| v as f64)
-            .sum(),
-        DataType::UInt64 => col
-            .as_primitive::<UInt64Type>()
-            .iter()
-            .flatten()
-            .map(|v| v as f64)
-            .sum(),
-        _ => return None,
-    })
+    match col.data_type() {
+        DataType::Int8 => each::<Int8Type>(s, col, f64::from),
+        DataType::Int16 => each::<Int16Type>(s, col, f64::from),
+        DataType::Int32 => each::<Int32Type>(s, col, f64::from),
+        DataType::UInt8 => each::<UInt8Type>(s, col, f64::from),
+        DataType::UInt16 => each::<UInt16Type>(s, col, f64::from),
+        DataType::UInt32 => each::<UInt32Type>(s, col, f64::from),
+        DataType::Float32 => each::<Float32Type>(s, col, f64::from),
+        DataType::Float64 => each::<Float64Type>(s, col, |v| v),
+        // 64-bit integers: summed exactly in i128, rounded once at the end.
+        DataType::Int64 => {
+            for v in col.as_primitive::<Int64Type>().iter().flatten() {
+                s.int += i128::from(v);
+            }
+        }
+        DataType::UInt64 => {
+            for v in col.as_primitive::<UInt64Type>().iter().flatten() {
+                s.int += i128::from(v);
+            }
+        }
+        _ => {}
+    }
 }
 
-/// Neumaier's compensated sum.
-#[derive(Debug, Default, Clone, Copy)]
-struct Neumaier {
-    sum: f64,
-    c: f64,
+/// The exact sum of floats, rounded once (Shewchuk's non-overlapping
+/// partials, as Python's `math.fsum`): independent of the order of the
+/// terms, which a compensated sum is not. Integers of 64 bits go to an
+/// exact `i128`; non-finite terms to a plain sum (NaN or ±∞ wins).
+#[derive(Debug, Default, Clone)]
+struct ExactSum {
+    partials: Vec<f64>,
+    int: i128,
+    special: f64,
 }
 
-impl Neumaier {
-    fn add(&mut self, x: f64) {
-        let t = self.sum + x;
-        if self.sum.abs() >= x.abs() {
-            self.c += (self.sum - t) + x;
-        } else {
-            self.c += (x - t) + self.sum;
+impl ExactSum {
+    fn add(&mut self, mut x: f64) {
+        if !x.is_finite() {
+            self.special += x;
+            return;
         }
-        self.sum = t;
+        let mut i = 0;
+        for j in 0..self.partials.len() {
+            let mut y = self.partials[j];
+            if x.abs() < y.abs() {
+                std::mem::swap(&mut x, &mut y);
+            }
+            let hi = x + y;
+            let lo = y - (hi - x);
+            if lo != 0.0 {
+                self.partials[i] = lo;
+                i += 1;
+            }
+            x = hi;
+        }
+        self.partials.truncate(i);
+        self.partials.push(x);
     }
-    fn total(self) -> f64 {
-        self.sum + self.c
+
+    fn total(mut self) -> f64 {
+        if self.int != 0 {
+            // Exact up to 2^53; beyond that the one rounding of i128 → f64.
+            self.add(self.int as f64);
+        }
+        if self.special != 0.0 || self.special.is_nan() {
+            return self.special;
+        }
+        // Add the partials from the largest down, stopping at the first
+        // inexact step; then correct the round-half-even case.
+        let p = &self.partials;
+        let Some(mut n) = p.len().checked_sub(1) else {
+            return 0.0;
+        };
+        let mut hi = p[n];
+        let mut lo = 0.0;
+        while n > 0 {
+            let x = hi;
+            n -= 1;
+            let y = p[n];
+            hi = x + y;
+            lo = y - (hi - x);
+            if lo != 0.0 {
+                break;
+            }
+        }
+        if n > 0 && ((lo < 0.0 && p[n - 1] < 0.0) || (lo > 0.0 && p[n - 1] > 0.0)) {
+            let y = lo * 2.0;
+            let x = hi + y;
+            if y == x - hi {
+                hi = x;
+            }
+        }
+        hi
     }
 }
 
@@ -174,11 +227,32 @@ mod tests {
     }
 
     #[test]
-    fn compensated_sum_keeps_small_terms() {
-        let mut s = Neumaier::default();
-        for x in [1e16, 1.0, -1e16, 1.0] {
-            s.add(x);
+    fn exact_sum_keeps_small_terms_in_any_order() {
+        let sum = |xs: &[f64]| {
+            let mut s = ExactSum::default();
+            for &x in xs {
+                s.add(x);
+            }
+            s.total()
+        };
+        // 1e16 + 1 is not representable: a plain sum gives 0 or 1.
+        assert_eq!(sum(&[1e16, 1.0, -1e16, 1.0]), 2.0);
+        assert_eq!(sum(&[1.0, 1e16, 1.0, -1e16]), 2.0);
+        // 0.1 + 0.2 + 0.3, exactly rounded: 0.6 (a plain left-to-right sum
+        // gives 0.6000000000000001).
+        assert_eq!(sum(&[0.1, 0.2, 0.3]), 0.6);
+        // Every rotation of these terms gives the same bits.
+        let xs: Vec<f64> = (1..200)
+            .map(|i| (i as f64).sqrt() * 1e-3 + 1.0 / i as f64)
+            .collect();
+        let want = sum(&xs).to_bits();
+        for r in 1..xs.len() {
+            let mut ys = xs.clone();
+            ys.rotate_left(r);
+            assert_eq!(sum(&ys).to_bits(), want, "rotation {r}");
         }
-        assert_eq!(s.total(), 2.0);
+        assert!(sum(&[1.0, f64::NAN]).is_nan());
+        assert_eq!(sum(&[1.0, f64::INFINITY]), f64::INFINITY);
+        assert_eq!(sum(&[]), 0.0);
     }
 }
