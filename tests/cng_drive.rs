@@ -3,7 +3,7 @@
 //! monotonicity in η_b,max and payload, a sweep over the drive axis, bad
 //! input exiting 2, the preset and the engine curves.
 
-use crate::common::{evsweep, resolve, root};
+use crate::common::{evsweep, json, resolve, root};
 use crate::sweep_cli::{rows, run_ok};
 use evsweep::climate::Season;
 use evsweep::cycles::Driver;
@@ -137,8 +137,15 @@ fn whole_trip_invariants() {
             "{veh}"
         );
         assert!(g.engine_mean_efficiency > 0.15 && g.engine_mean_efficiency < 0.36);
-        // GHG on the methane pathway: tank-to-wheel CO₂ from the fuel
-        assert!(s.ghg.ghg_ttw_g_per_km > 0.0);
+        // GHG on the fossil methane pathway, per kg of fuel (MODEL.md §13.5
+        // defaults): (1 − s)·44.01/16.043 kg CO₂ + s·GWP100(CH₄) with slip
+        // s = 0.0005 kg/kg and GWP100 29.8 (IPCC AR6): 2756.78 g/kg.
+        let per_kg = s.ghg.ghg_ttw_g_per_km * s.distance_km / g.cng_kg;
+        let want = (1.0 - 0.0005) * 44.01 / 16.043 * 1e3 + 0.0005 * 29.8e3;
+        assert!(
+            (per_kg - want).abs() < 1e-9 * want,
+            "{veh}: {per_kg} vs {want}"
+        );
     }
 }
 
@@ -380,4 +387,35 @@ fn curves_export_the_engine() {
         .fold(0.0, f64::max);
     // η_b,max 0.36 at n_T; the field's maximum a little above, at n_T1
     assert!(best > 0.355 && best < 0.37, "{best}");
+}
+
+/// The fuel's LHV is the vehicle's, in the energy and in the well-to-tank
+/// GHG alike: per kg of fuel, WTT moves by ΔLHV × the upstream factor.
+/// Hand values (MODEL.md §13.5 defaults): CNG EF_up = 10 g CO₂e/MJ, so
+/// 50 → 45 MJ/kg is −50 g/kg; grey hydrogen (LHV_H2/η_SMR)·(f_CO2/LHV_CNG +
+/// EF_up) with η_SMR = 0.74, f_CO2 = 2743.25 g/kg (44.01/16.043 kg/kg) and
+/// LHV_CNG = 50 MJ/kg: 119.96 → 110 MJ/kg is −9.96/0.74 × (54.865 + 10) g/kg.
+#[test]
+fn the_ghg_follows_the_vehicles_lhv() {
+    let d = &root();
+    let per_kg = |drive: &str, set: Option<&str>, kg: &str| {
+        let mut args = vec!["trip", "--drive", drive, "--json"];
+        if let Some(s) = set {
+            args.extend(["--set", s]);
+        }
+        let j = json(&evsweep(d, &args));
+        let wtt = j["ghg_wtt_g_per_km"].as_f64().unwrap() * j["distance_km"].as_f64().unwrap();
+        wtt / j[kg].as_f64().unwrap()
+    };
+    let cng = per_kg("cng", None, "cng_kg");
+    let cng45 = per_kg("cng", Some("vehicle.cng.lhv_mj_per_kg=45"), "cng_kg");
+    assert!(((cng45 - cng) - (-50.0)).abs() < 1e-6, "{cng} → {cng45}");
+    let h2 = per_kg("fcev", None, "h2_kg");
+    let h2_110 = per_kg("fcev", Some("vehicle.hydrogen.lhv_mj_per_kg=110"), "h2_kg");
+    let f_co2_per_mj = 44.01 / 16.043 * 1e3 / 50.0;
+    let want = -9.96 / 0.74 * (f_co2_per_mj + 10.0);
+    assert!(
+        ((h2_110 - h2) - want).abs() < 1e-6,
+        "{h2} → {h2_110}, want Δ {want}"
+    );
 }

@@ -107,8 +107,14 @@ pub fn run(args: GhgArgs) -> Result<(), CliError> {
                 stored_j: 3.6e6,
                 eta_charge: SHOWN_ETA_CHARGE,
             },
-            crate::ghg::Carrier::Hydrogen => TripEnergy::Hydrogen { h2_kg: 1.0 },
-            crate::ghg::Carrier::Methane => TripEnergy::Methane { cng_kg: 1.0 },
+            crate::ghg::Carrier::Hydrogen => TripEnergy::Hydrogen {
+                h2_kg: 1.0,
+                lhv_j_per_kg: crate::ghg::LHV_H2_J_PER_KG,
+            },
+            crate::ghg::Carrier::Methane => TripEnergy::Methane {
+                cng_kg: 1.0,
+                lhv_j_per_kg: crate::ghg::LHV_CNG_J_PER_KG,
+            },
         };
         let e = trip_emissions(&f, p, energy);
         pathways.insert(p.name(), (e.ttw_g, e.wtt_g));

@@ -29,7 +29,7 @@ use std::collections::BTreeMap;
 
 /// Lower heating value of hydrogen, J/kg (119.96 MJ/kg, DOE storage
 /// targets' 33.3 kWh/kg; MODEL.md §13.3).
-pub const LHV_H2_J_PER_KG: f64 = 119.96e6;
+pub const LHV_H2_J_PER_KG: f64 = crate::model::fuelcell::LHV_H2_MJ_PER_KG * 1e6;
 
 /// Lower heating value of CNG, J/kg. **Decision** (MODEL.md §13.4): CNG is
 /// pure methane, 802.3 kJ/mol / 16.043 g/mol = 50.0 MJ/kg.
@@ -574,8 +574,11 @@ impl GhgFactors {
     /// Hydrogen well to tank, g CO₂e per kg H₂ (MODEL.md §13.5, FCEV):
     /// `grey` `(LHV_H2/η_SMR)·(f_CO2/LHV_CNG + EF_up) + e_disp·EF_grid`;
     /// `grid_electrolysis` `(e_el + e_disp)·EF_grid`; `green`
-    /// `(e_el + e_disp)·EF_ren`.
-    pub fn hydrogen_wtt_g_per_kg(&self, pathway: Pathway) -> f64 {
+    /// `(e_el + e_disp)·EF_ren`. `lhv_h2_j_per_kg` is the vehicle's
+    /// hydrogen LHV ([`LHV_H2_J_PER_KG`] by default); `LHV_CNG` here is the
+    /// reformer's methane feed, [`LHV_CNG_J_PER_KG`] by the one-basis
+    /// Decision, not a vehicle's fuel.
+    pub fn hydrogen_wtt_g_per_kg(&self, pathway: Pathway, lhv_h2_j_per_kg: f64) -> f64 {
         match pathway {
             Pathway::GridElectrolysis => {
                 (self.electrolysis_j_per_kg + self.dispensing_j_per_kg) * self.grid_g_per_j
@@ -585,7 +588,7 @@ impl GhgFactors {
             }
             // Grey, and (never reached through validation) any other.
             _ => {
-                LHV_H2_J_PER_KG / self.smr_efficiency
+                lhv_h2_j_per_kg / self.smr_efficiency
                     * (self.ng_co2_g_per_kg / LHV_CNG_J_PER_KG + self.ng_upstream_g_per_j)
                     + self.dispensing_j_per_kg * self.grid_g_per_j
             }
@@ -617,9 +620,10 @@ impl GhgFactors {
     }
 
     /// Methane well to tank, g CO₂e per kg fuel at biomethane share `b`:
-    /// `LHV·((1 − b)·EF_up + b·EF_bio) + e_comp·EF_grid + l·((1 − b)·GWP_fossil + b·GWP_bio)`.
-    pub fn methane_wtt_g_per_kg(&self, b: f64) -> f64 {
-        LHV_CNG_J_PER_KG * ((1.0 - b) * self.ng_upstream_g_per_j + b * self.biomethane_wtt_g_per_j)
+    /// `LHV·((1 − b)·EF_up + b·EF_bio) + e_comp·EF_grid + l·((1 − b)·GWP_fossil + b·GWP_bio)`,
+    /// LHV the vehicle's (`cng.lhv_mj_per_kg`, [`LHV_CNG_J_PER_KG`] by default).
+    pub fn methane_wtt_g_per_kg(&self, b: f64, lhv_j_per_kg: f64) -> f64 {
+        lhv_j_per_kg * ((1.0 - b) * self.ng_upstream_g_per_j + b * self.biomethane_wtt_g_per_j)
             + self.cng_compression_j_per_kg * self.grid_g_per_j
             + self.methane_leakage
                 * ((1.0 - b) * self.gwp_ch4_fossil + b * self.gwp_ch4_biogenic)

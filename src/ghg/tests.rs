@@ -130,13 +130,13 @@ fn every_entry_of_the_pathway_table() {
         let got = [
             bev(Pathway::Grid, &f, 1.0).wtt_g,
             bev(Pathway::Renewable, &f, 1.0).wtt_g,
-            f.hydrogen_wtt_g_per_kg(Pathway::Grey) / 1e3,
-            f.hydrogen_wtt_g_per_kg(Pathway::GridElectrolysis) / 1e3,
-            f.hydrogen_wtt_g_per_kg(Pathway::Green) / 1e3,
+            f.hydrogen_wtt_g_per_kg(Pathway::Grey, LHV_H2_J_PER_KG) / 1e3,
+            f.hydrogen_wtt_g_per_kg(Pathway::GridElectrolysis, LHV_H2_J_PER_KG) / 1e3,
+            f.hydrogen_wtt_g_per_kg(Pathway::Green, LHV_H2_J_PER_KG) / 1e3,
             f.methane_ttw_g_per_kg(0.0) / 1e3,
-            f.methane_wtt_g_per_kg(0.0) / 1e3,
+            f.methane_wtt_g_per_kg(0.0, LHV_CNG_J_PER_KG) / 1e3,
             f.methane_ttw_g_per_kg(1.0) / 1e3,
-            f.methane_wtt_g_per_kg(1.0) / 1e3,
+            f.methane_wtt_g_per_kg(1.0, LHV_CNG_J_PER_KG) / 1e3,
         ];
         for ((g, w), s) in got.iter().zip(want).zip(shown) {
             assert!(
@@ -146,9 +146,23 @@ fn every_entry_of_the_pathway_table() {
             );
         }
         // The trip equations give the same per kg.
-        let m = trip_emissions(&f, Pathway::Bio, TripEnergy::Methane { cng_kg: 2.0 });
+        let m = trip_emissions(
+            &f,
+            Pathway::Bio,
+            TripEnergy::Methane {
+                cng_kg: 2.0,
+                lhv_j_per_kg: LHV_CNG_J_PER_KG,
+            },
+        );
         assert_abs_diff_eq!(m.ttw_g, 2.0 * f.methane_ttw_g_per_kg(1.0), epsilon = 1e-9);
-        let h = trip_emissions(&f, Pathway::Green, TripEnergy::Hydrogen { h2_kg: 2.0 });
+        let h = trip_emissions(
+            &f,
+            Pathway::Green,
+            TripEnergy::Hydrogen {
+                h2_kg: 2.0,
+                lhv_j_per_kg: LHV_H2_J_PER_KG,
+            },
+        );
         assert_abs_diff_eq!(h.wtt_g, 2.0 * want[4] * 1e3, epsilon = 2e3 * 1e-4);
         assert_eq!(h.ttw_g, 0.0);
     }
@@ -182,7 +196,7 @@ fn natural_gas_basis() {
     assert_abs_diff_eq!(g.ng_co2_g_per_kg / 50.0, 56.1, epsilon = 1e-12);
     // Grey hydrogen: (119.96/0.74)·(56.1 + 10) g + 3·366 g.
     assert_abs_diff_eq!(
-        g.hydrogen_wtt_g_per_kg(Pathway::Grey),
+        g.hydrogen_wtt_g_per_kg(Pathway::Grey, LHV_H2_J_PER_KG),
         119.96 / 0.74 * 66.1 + 1098.0,
         epsilon = 1e-6
     );
@@ -204,7 +218,10 @@ fn biomethane_removes_combustion_co2_and_keeps_the_slip() {
         let mut s1 = s.clone();
         s1.biomethane_share = 1.0;
         let f1 = GhgFactors::at(&s1, 2020.0).unwrap();
-        let kg = TripEnergy::Methane { cng_kg: 1.0 };
+        let kg = TripEnergy::Methane {
+            cng_kg: 1.0,
+            lhv_j_per_kg: LHV_CNG_J_PER_KG,
+        };
         assert_eq!(
             trip_emissions(&f1, Pathway::Blend, kg),
             trip_emissions(&f1, Pathway::Bio, kg)
@@ -238,8 +255,14 @@ fn energies() -> [TripEnergy; 3] {
             stored_j: 20.0 * KWH,
             eta_charge: ETA_CH,
         },
-        TripEnergy::Hydrogen { h2_kg: 1.3 },
-        TripEnergy::Methane { cng_kg: 25.0 },
+        TripEnergy::Hydrogen {
+            h2_kg: 1.3,
+            lhv_j_per_kg: LHV_H2_J_PER_KG,
+        },
+        TripEnergy::Methane {
+            cng_kg: 25.0,
+            lhv_j_per_kg: LHV_CNG_J_PER_KG,
+        },
     ]
 }
 
@@ -258,10 +281,10 @@ fn all_factors_zero_give_zero() {
             // of fossil methane (f_CO2, the natural-gas basis), burnt in
             // the engine or as the SMR feed of grey hydrogen.
             let (ttw, wtt) = match (p, e) {
-                (Pathway::Fossil | Pathway::Blend, TripEnergy::Methane { cng_kg }) => {
+                (Pathway::Fossil | Pathway::Blend, TripEnergy::Methane { cng_kg, .. }) => {
                     (cng_kg * METHANE_CO2_G_PER_KG, 0.0)
                 }
-                (Pathway::Grey, TripEnergy::Hydrogen { h2_kg }) => (
+                (Pathway::Grey, TripEnergy::Hydrogen { h2_kg, .. }) => (
                     0.0,
                     h2_kg * LHV_H2_J_PER_KG / 0.74 * METHANE_CO2_G_PER_KG / LHV_CNG_J_PER_KG,
                 ),
@@ -281,11 +304,25 @@ fn wtw_is_ttw_plus_wtt_exactly() {
         pathway: Pathway::Fossil,
     };
     for km in [0.0, 1.0, 77.51, 108.191] {
-        let s = p.summarize(TripEnergy::Methane { cng_kg: 21.96 }, km, 7025.0);
+        let s = p.summarize(
+            TripEnergy::Methane {
+                cng_kg: 21.96,
+                lhv_j_per_kg: LHV_CNG_J_PER_KG,
+            },
+            km,
+            7025.0,
+        );
         assert_eq!(s.ghg_wtw_g_per_km, s.ghg_ttw_g_per_km + s.ghg_wtt_g_per_km);
         assert!(s.grid_kwh_per_100km.is_nan());
     }
-    let no_payload = p.summarize(TripEnergy::Methane { cng_kg: 1.0 }, 10.0, 0.0);
+    let no_payload = p.summarize(
+        TripEnergy::Methane {
+            cng_kg: 1.0,
+            lhv_j_per_kg: LHV_CNG_J_PER_KG,
+        },
+        10.0,
+        0.0,
+    );
     assert!(no_payload.ghg_wtw_g_per_tkm.is_nan());
     assert_eq!(
         no_payload, no_payload,

@@ -44,11 +44,15 @@ pub enum TripEnergy {
     Hydrogen {
         /// m_H2,corr, kg.
         h2_kg: f64,
+        /// The vehicle's hydrogen LHV, J/kg (`hydrogen.lhv_mj_per_kg`).
+        lhv_j_per_kg: f64,
     },
     /// CNG: fuel used, kg.
     Methane {
         /// CNG, kg.
         cng_kg: f64,
+        /// The vehicle's fuel LHV, J/kg (`cng.lhv_mj_per_kg`).
+        lhv_j_per_kg: f64,
     },
 }
 
@@ -102,16 +106,22 @@ pub fn trip_emissions(f: &GhgFactors, pathway: Pathway, energy: TripEnergy) -> E
                 grid_j,
             }
         }
-        TripEnergy::Hydrogen { h2_kg } => Emissions {
+        TripEnergy::Hydrogen {
+            h2_kg,
+            lhv_j_per_kg,
+        } => Emissions {
             ttw_g: h2_kg * f.hydrogen_ttw_g_per_kg(),
-            wtt_g: h2_kg * f.hydrogen_wtt_g_per_kg(pathway),
+            wtt_g: h2_kg * f.hydrogen_wtt_g_per_kg(pathway, lhv_j_per_kg),
             grid_j: 0.0,
         },
-        TripEnergy::Methane { cng_kg } => {
+        TripEnergy::Methane {
+            cng_kg,
+            lhv_j_per_kg,
+        } => {
             let b = f.share_of(pathway);
             Emissions {
                 ttw_g: cng_kg * f.methane_ttw_g_per_kg(b),
-                wtt_g: cng_kg * f.methane_wtt_g_per_kg(b),
+                wtt_g: cng_kg * f.methane_wtt_g_per_kg(b, lhv_j_per_kg),
                 grid_j: 0.0,
             }
         }

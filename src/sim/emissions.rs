@@ -11,9 +11,18 @@ use crate::model::vehicle::Vehicle;
 /// battery's η_ch and the charger; the FCEV's hydrogen corrected for the
 /// buffer's charge balance (§13.3); the CNG's fuel.
 pub(super) fn of_trip(v: &Vehicle, c: &Conditions, s: &TripSummary) -> GhgSummary {
-    let energy = match (&s.fcev, &s.cng) {
-        (Some(f), _) => TripEnergy::Hydrogen { h2_kg: f.h2_kg },
-        (_, Some(g)) => TripEnergy::Methane { cng_kg: g.cng_kg },
+    use crate::model::vehicle::DriveParams;
+    // The fuel's lower heating value is the vehicle's own (a swept
+    // `vehicle.cng.lhv_mj_per_kg` moves the well-to-tank energy with it).
+    let energy = match (&s.fcev, &s.cng, &v.drive) {
+        (Some(f), _, DriveParams::Fcev(fc)) => TripEnergy::Hydrogen {
+            h2_kg: f.h2_kg,
+            lhv_j_per_kg: fc.lhv_jpkg,
+        },
+        (_, Some(g), DriveParams::Cng(cng)) => TripEnergy::Methane {
+            cng_kg: g.cng_kg,
+            lhv_j_per_kg: cng.lhv_jpkg,
+        },
         _ => TripEnergy::Battery {
             stored_j: s.battery_energy_kwh * 3.6e6,
             eta_charge: v.battery.eta_charge,
