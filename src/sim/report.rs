@@ -299,7 +299,6 @@ pub(super) fn summarize<D: Summarize>(
     };
     let mut out = TripSummary {
         drive: D::NAME,
-        vehicle_mass_kg: v.mass_kg,
         tank_to_wheel_mj_per_km: if dist_m > 0.0 {
             acc.carrier * 1e-6 / (dist_m / 1e3)
         } else {

@@ -39,8 +39,6 @@ impl TripStatus {
 pub struct TripSummary {
     /// The drive technology (`bev`, `fcev`, `cng`).
     pub drive: &'static str,
-    /// Vehicle mass as simulated (persons, payload, a full tank), kg.
-    pub vehicle_mass_kg: f64,
     /// Carrier energy tank to wheel per distance, MJ/km (FCEV: with the
     /// charge-balance-corrected hydrogen).
     pub tank_to_wheel_mj_per_km: f64,
@@ -64,7 +62,7 @@ pub struct TripSummary {
     pub target_distance_km: f64,
     /// Duration, s.
     pub duration_s: f64,
-    /// Total vehicle mass, kg.
+    /// Vehicle mass as simulated (persons, payload, a full tank), kg.
     pub mass_kg: f64,
     /// Net stored energy taken from the battery, kWh (preheating included).
     pub battery_energy_kwh: f64,
