@@ -373,7 +373,7 @@ fn a_second_run_of_the_same_shard_is_refused_naming_the_first() {
     let out = dir.path().join("out");
     // The first run stops itself (SIGSTOP) in the middle of its first
     // chunk: certainly running, holding its lock.
-    let first = Command::new(env!("CARGO_BIN_EXE_evsweep"))
+    let mut first = Command::new(env!("CARGO_BIN_EXE_evsweep"))
         .args(["run", &spec(), "--out"])
         .arg(&out)
         .args(["--quiet", "--threads", "1", "--chunk-cells", "1"])
@@ -393,7 +393,16 @@ fn a_second_run_of_the_same_shard_is_refused_naming_the_first() {
             })
             .unwrap_or(false)
     };
+    // Bounded: a run that ends or never stops fails here instead of hanging.
+    let t0 = std::time::Instant::now();
     while !stopped() {
+        if let Some(status) = first.try_wait().unwrap() {
+            panic!("the first run ended ({status:?}) before its fault stopped it");
+        }
+        if t0.elapsed() > std::time::Duration::from_secs(300) {
+            let _ = first.kill();
+            panic!("the first run did not stop itself within 300 s");
+        }
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     let second = run(&out, &[], &[]);

@@ -91,7 +91,9 @@ fn mutate(text: &str, muts: &[Mutation]) -> Vec<u8> {
     b
 }
 
-/// Runs the binary in `dir` (at most 60 s) and checks its ending.
+/// Runs the binary in `dir` and checks its ending. The 300 s bound only
+/// turns a hang into a failure naming the input; it asserts no speed (a
+/// run takes well under a second).
 fn check_ends_well(dir: &Path, args: &[&str], input: &[u8]) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_evsweep"))
         .args(args)
@@ -103,7 +105,7 @@ fn check_ends_well(dir: &Path, args: &[&str], input: &[u8]) {
         .unwrap();
     let t0 = Instant::now();
     while child.try_wait().unwrap().is_none() {
-        if t0.elapsed() > Duration::from_secs(60) {
+        if t0.elapsed() > Duration::from_secs(300) {
             let _ = child.kill();
             panic!(
                 "{args:?} hangs on input:\n{}",

@@ -1,10 +1,12 @@
 //! Energy balances of every drive over whole trips (issue 10): the §12
 //! attribution closes on the carrier energy, the carrier energy is what the
-//! stores gave, and the FCEV's bus and hydrogen balance hold at every step.
+//! stores lost (the BEV's battery state from departure to arrival, the
+//! CNG's fuel flow step by step as recorded), and the FCEV's bus and
+//! hydrogen balance hold at every step.
 
 use super::config::{TerrainKind, TripConfig};
 use super::kernel::{self, Lane, Plant, Series};
-use super::record::{NoRecord, StepRecord};
+use super::record::StepRecord;
 use super::report::Summarize;
 use super::{bev, simulate_with, Conditions, Heat, Route};
 use crate::climate::Season;
@@ -32,20 +34,23 @@ fn resolve(vehicle: &str, drive: DriveKind, season: Season, hilly: bool) -> Trip
 }
 
 /// `carrier = traction + loads + idle` over the whole trip, and `carrier =`
-/// what the stores gave (`stores_j` of the finished lane: battery draw +
-/// hydrogen·LHV, or CNG·LHV), for the lane of `heat`.
+/// what the stores lost (`stores_j` of the finished lane and its step
+/// records: the battery's stored energy at departure minus at arrival,
+/// with hydrogen·LHV added for the FCEV, or Σ fuel power·Δt for the CNG),
+/// for the lane of `heat`.
 fn closes<D: Drive + Summarize>(
     v: &Vehicle,
     route: &Route,
     c: &Conditions,
     d: D,
     heat: Heat,
-    stores_j: impl Fn(&Lane<D::State>) -> f64,
+    stores_j: impl Fn(&Lane<D::State>, &[StepRecord]) -> f64,
 ) {
     let plant = Plant::new(v, route, c, d);
     let series = Series::new(v, route, c);
     let mut lane: Lane<D::State> = Lane::new(&plant, heat);
-    kernel::run_alone(&plant, &series, &mut lane, &mut NoRecord);
+    let mut records: Vec<StepRecord> = Vec::new();
+    kernel::run_alone(&plant, &series, &mut lane, &mut records);
     let a = &lane.acc;
     let traction = a.trac_air + a.trac_roll + a.trac_grade + a.trac_inertia - a.recuperated;
     let split = traction + a.aux_stored + a.heat_stored + a.idle;
@@ -57,7 +62,7 @@ fn closes<D: Drive + Summarize>(
         v.name,
         a.carrier
     );
-    let stores = stores_j(&lane);
+    let stores = stores_j(&lane, &records);
     assert!(
         (stores - a.carrier).abs() <= TOL * scale,
         "{} {heat:?}: stores gave {stores} J, carrier {} J",
@@ -81,21 +86,28 @@ fn attribution_closes_on_the_carrier_for_every_drive() {
                     .resolve(dir, None)
                     .unwrap();
                 let (v, r, c) = (&*t.vehicle, &*t.route, &t.conditions);
+                // The battery's state: stored at the start SoC, less what
+                // it holds at arrival (preheating from the pack included).
+                let start_j = c.start_soc * v.battery.rated_j;
                 match &v.drive {
                     DriveParams::Bev => {
                         for heat in [Heat::None, Heat::EnRoute, Heat::Preheat(5.0)] {
-                            closes(v, r, c, bev(v, r, c), heat, battery_j);
+                            closes(v, r, c, bev(v, r, c), heat, |l, _| {
+                                start_j - l.state.stored_j
+                            });
                         }
                     }
                     DriveParams::Fcev(fc) => {
                         let d = FcevDrive::new(v, fc, r.dt_s, false);
-                        closes(v, r, c, d, Heat::None, |l| {
+                        closes(v, r, c, d, Heat::None, |l, _| {
                             battery_j(l) + l.acc.h2_kg * fc.lhv_jpkg
                         });
                     }
                     DriveParams::Cng(g) => {
                         let d = CngDrive::new(g, r.dt_s);
-                        closes(v, r, c, d, Heat::None, |l| l.state.used_kg * g.lhv_jpkg);
+                        closes(v, r, c, d, Heat::None, |_, steps| {
+                            steps.iter().map(|s| s.fuel_power_w * r.dt_s).sum()
+                        });
                     }
                 }
             }
