@@ -357,3 +357,52 @@ fn sensitivity_on_a_spec_file_says_to_run_it_first() {
         "{e}"
     );
 }
+
+/// A data-sheet value that a rule replaces as a data error (MODEL.md
+/// §14.3: a peak power below 40 W/kg of the test mass) is said on `trip`
+/// and `calibrate`, not only by `vehicle --from-datasheet`; a sound file
+/// gets no note.
+#[test]
+fn a_replaced_data_sheet_value_is_said_on_every_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let text =
+        std::fs::read_to_string(root().join("vehicles/catalog/vw_id4_pro_2022.toml")).unwrap();
+    assert!(text.contains("peak_power_kw = 149.9"));
+    std::fs::write(d.join("ok.toml"), &text).unwrap();
+    std::fs::write(
+        d.join("low.toml"),
+        text.replace("peak_power_kw = 149.9", "peak_power_kw = 27.6"),
+    )
+    .unwrap();
+    let notes = |args: &[&str]| {
+        let o = evsweep(d, args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        stderr(&o)
+            .lines()
+            .filter(|l| l.contains("a data error") && l.contains("peak_power_kw 27.6"))
+            .count()
+    };
+    let trip = |f: &'static str| {
+        [
+            "trip",
+            "--vehicle-file",
+            f,
+            "--bench",
+            "epa",
+            "--cycle",
+            "udds",
+        ]
+    };
+    assert_eq!(notes(&trip("low.toml")), 1);
+    assert_eq!(notes(&trip("ok.toml")), 0);
+    let cal = [
+        "calibrate",
+        "low.toml",
+        "--measured",
+        "udds=120",
+        "--out",
+        "cal.toml",
+    ];
+    assert_eq!(notes(&cal), 1);
+}

@@ -209,6 +209,8 @@ fn bad_heater_and_calibration_input_exit_2() {
     for (measured, what) in [
         ("nedc=150", "udds, hwfet"),
         ("udds=-3", "> 0"),
+        // kWh/km by mistake: refused before any file is written.
+        ("udds=0.11,hwfet=0.125", "10 … 5000 Wh/km"),
         ("udds=150,hwfet=160,us06=200", "one or two results"),
     ] {
         let out = evsweep(tmp.path(), &["calibrate", &file, "--measured", measured]);

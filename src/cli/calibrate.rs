@@ -30,11 +30,15 @@ pub fn run(a: CalibrateArgs) -> Result<(), CliError> {
     let name = a.file.display().to_string();
     let (table, dir) = vehicle_toml(&name, Path::new(".")).map_err(CliError::input)?;
     let spec: VehicleSpec = if is_datasheet(&table) {
-        DataSheetFile::from_table(table)
+        let d = DataSheetFile::from_table(table)
             .map_err(|e| CliError::input(format!("{name}: {e}")))?
             .derive()
-            .map_err(|e| CliError::input(format!("{name}: {e}")))?
-            .spec
+            .map_err(|e| CliError::input(format!("{name}: {e}")))?;
+        // Values the rules replaced (MODEL.md §14.3): said before the fit.
+        for n in &d.notes {
+            eprintln!("evsweep: note: {name}: {n}");
+        }
+        d.spec
     } else {
         toml::Table::try_into(table).map_err(|e| CliError::input(format!("{name}: {e}")))?
     };

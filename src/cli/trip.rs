@@ -324,6 +324,9 @@ pub fn run(args: TripArgs) -> Result<(), CliError> {
         config = c;
         trip
     };
+    for n in crate::sim::config::datasheet_notes(&config.vehicle, Path::new(".")) {
+        eprintln!("evsweep: note: {}: {n}", config.vehicle);
+    }
     if trip.omits_cabin_heating_in_cold() {
         eprintln!(
             "evsweep: note: variant {} runs this trip below {} °C without cabin heating \
@@ -618,7 +621,7 @@ fn summary_table(c: &TripConfig, cycle: &str, set: &str, s: &TripSummary) -> Str
     );
     row("battery efficiency", format!("{:.4}", s.battery_efficiency));
     row(
-        "traction / accessories / heating",
+        "traction / accessories / battery heating",
         format!(
             "{:.3} / {:.3} / {:.3} kWh",
             s.traction_kwh, s.accessories_kwh, s.heating_kwh
@@ -649,15 +652,16 @@ fn summary_table(c: &TripConfig, cycle: &str, set: &str, s: &TripSummary) -> Str
         ),
     );
     row(
-        "accessories AC/seat/instr/light/servo/compressor",
+        "accessories AC/seat/instr/light/servo/compr/cabin",
         format!(
-            "{:.3} {:.3} {:.3} {:.3} {:.3} {:.3} kWh (total {:.3})",
+            "{:.3} {:.3} {:.3} {:.3} {:.3} {:.3} {:.3} kWh (total {:.3})",
             s.air_conditioning_dc_kwh,
             s.seat_heating_dc_kwh,
             s.instruments_dc_kwh,
             s.lighting_dc_kwh,
             s.servo_steering_dc_kwh,
             s.air_compressor_dc_kwh,
+            s.cabin_heating_dc_kwh,
             s.accessories_dc_kwh
         ),
     );

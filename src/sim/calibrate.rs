@@ -34,8 +34,15 @@ pub fn bench_of(cycle: &str) -> Result<Bench, ParamError> {
     }
 }
 
+/// The plausible range of a measured bench result, Wh/km AC: below the
+/// lightest car on the city cycle (about 80 Wh/km in the EPA list) by a
+/// factor of 8, above a loaded heavy truck (about 1500) by a factor of 3.
+/// Outside it the value is almost surely in another unit.
+pub const MEASURED_WH_PER_KM: (f64, f64) = (10.0, 5000.0);
+
 /// Parses `--measured udds=W,hwfet=W` (Wh/km AC): every cycle known, every
-/// value positive, no cycle twice, one or two results.
+/// value positive and within [`MEASURED_WH_PER_KM`], no cycle twice, one
+/// or two results.
 pub fn parse_measured(text: &str) -> Result<Vec<(String, f64)>, ParamError> {
     let mut out: Vec<(String, f64)> = Vec::new();
     for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
@@ -60,6 +67,16 @@ pub fn parse_measured(text: &str) -> Result<Vec<(String, f64)>, ParamError> {
                 format!("--measured {cycle}"),
                 w,
                 "> 0 Wh/km",
+            ));
+        }
+        if !(MEASURED_WH_PER_KM.0..=MEASURED_WH_PER_KM.1).contains(&w) {
+            return Err(ParamError::new(
+                format!("--measured {cycle}"),
+                w,
+                format!(
+                    "{} … {} Wh/km at the wall (a value in kWh/km or kWh/100 km? 0.15 kWh/km and 15 kWh/100 km are 150 Wh/km)",
+                    MEASURED_WH_PER_KM.0, MEASURED_WH_PER_KM.1
+                ),
             ));
         }
         if out.iter().any(|(c, _)| *c == cycle) {
@@ -338,6 +355,10 @@ mod tests {
             parse_measured("udds=0").unwrap_err().field,
             "--measured udds"
         );
+        // Another unit (kWh/km, kWh/100 km × 100): outside 10 … 5000 Wh/km.
+        assert!(parse_measured("udds=0.11").is_err());
+        assert!(parse_measured("udds=9.9").is_err() && parse_measured("udds=10").is_ok());
+        assert!(parse_measured("hwfet=5000").is_ok() && parse_measured("hwfet=5001").is_err());
         // More scales than results is impossible; more results than scales too.
         assert!(parse_measured("udds=150,hwfet=160,us06=200").is_err());
         assert!(parse_measured("udds=150,udds=160").is_err());

@@ -299,6 +299,24 @@ pub fn vehicle_toml(name: &str, base_dir: &Path) -> Result<(toml::Table, PathBuf
     vehicle_toml_for(name, None, base_dir)
 }
 
+/// The notes of a data-sheet vehicle `name` (relative to `base_dir`):
+/// values its rules replaced as data errors (MODEL.md §14.3), which the
+/// trip then says. Empty for a full vehicle file, a preset or a file that
+/// does not derive (its error comes from the trip itself).
+pub fn datasheet_notes(name: &str, base_dir: &Path) -> Vec<String> {
+    let Ok((table, _)) = vehicle_toml(name, base_dir) else {
+        return Vec::new();
+    };
+    if !is_datasheet(&table) {
+        return Vec::new();
+    }
+    DataSheetFile::from_table(table)
+        .ok()
+        .and_then(|d| d.derive().ok())
+        .map(|d| d.notes)
+        .unwrap_or_default()
+}
+
 /// [`vehicle_toml`] for drive `drive` (a preset class's preset of that
 /// drive; a file must have it).
 pub fn vehicle_toml_for(
