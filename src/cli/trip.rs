@@ -476,6 +476,16 @@ fn summary_table(c: &TripConfig, cycle: &str, set: &str, s: &TripSummary) -> Str
         _ if c.bench.is_bench() => "flat".to_string(),
         _ => format!("{:?}", c.terrain).to_lowercase(),
     };
+    // The cold test runs UDDS until the battery is spent (MODEL.md §14.4):
+    // say how many cycles it ran, and that its end is the procedure's.
+    let (cycle, status) = if c.bench == crate::sim::bench::Bench::EpaCold {
+        (
+            format!("{} × udds, charge-depleting", s.cabin.cold_cycles_run),
+            format!("ended: {}", s.status.name()),
+        )
+    } else {
+        (cycle.to_string(), s.status.name().to_string())
+    };
     let _ = writeln!(
         o,
         "evsweep trip: {} | {} | {} | {} | {} terrain | {} | {} components | {}",
@@ -486,7 +496,7 @@ fn summary_table(c: &TripConfig, cycle: &str, set: &str, s: &TripSummary) -> Str
         terrain,
         c.variant.name(),
         set,
-        s.status.name()
+        status
     );
     let mut row = |k: &str, v: String| {
         let _ = writeln!(o, "  {k:<34} {v}");
