@@ -265,6 +265,12 @@ fn a_bench_trip_says_what_it_ran() {
         head.contains("| extended | paper2021 components |"),
         "{head}"
     );
+    // The charge-depleting cold test says how many cycles it ran and that
+    // the spent battery is its procedure's end.
+    assert!(
+        head.contains(" × udds, charge-depleting |") && head.ends_with("| ended: battery_empty"),
+        "{head}"
+    );
     assert!(
         head.contains("bench epa_cold") && head.contains("-6.7 °C"),
         "{head}"
