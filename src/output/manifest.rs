@@ -4,8 +4,7 @@
 //! `schema_version`) and written through [`Manifest::write_file`] (the
 //! atomic writer).
 
-use super::atomic::write_atomic;
-use super::{OutputError, Result};
+use super::{OutputError, Result, Store};
 use crate::rng::StableHasher;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -168,29 +167,37 @@ impl Manifest {
     /// naming the file, on a manifest that is not JSON of this shape or
     /// whose [`SCHEMA_VERSION`] is not this build's.
     pub fn read_file(root: &Path, file: &str) -> Result<Option<Manifest>> {
-        let path = root.join(file);
-        let text = match std::fs::read(&path) {
-            Ok(t) => t,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(source) => return Err(OutputError::Io { path, source }),
+        Self::read_from(&Store::Local(root.to_path_buf()), file)
+    }
+
+    /// [`Manifest::read_file`] from a [`Store`] (on S3 its ETag is
+    /// remembered for the next [`Manifest::write_to`]).
+    pub fn read_from(store: &Store, file: &str) -> Result<Option<Manifest>> {
+        let Some(text) = store.read(file)? else {
+            return Ok(None);
         };
+        Self::parse(&store.path_of(file), &text).map(Some)
+    }
+
+    /// Parses a manifest's bytes; errors name `path`.
+    fn parse(path: &Path, text: &[u8]) -> Result<Manifest> {
         let json_err = |source| OutputError::Json {
-            path: path.clone(),
+            path: path.to_path_buf(),
             source,
         };
-        let value: serde_json::Value = serde_json::from_slice(&text).map_err(json_err)?;
+        let value: serde_json::Value = serde_json::from_slice(text).map_err(json_err)?;
         // Check the version before the shape, so another layout gets the
         // clear error rather than a missing-field one.
         if let Some(v) = value.get("schema_version").and_then(|v| v.as_u64()) {
             if v != u64::from(SCHEMA_VERSION) {
                 return Err(OutputError::SchemaVersion {
-                    path,
+                    path: path.to_path_buf(),
                     found: u32::try_from(v).unwrap_or(u32::MAX),
                     supported: SCHEMA_VERSION,
                 });
             }
         }
-        serde_json::from_value(value).map(Some).map_err(json_err)
+        serde_json::from_value(value).map_err(json_err)
     }
 
     /// Writes `<root>/manifest.json`; see [`Manifest::write_file`].
@@ -203,14 +210,18 @@ impl Manifest {
     /// running in parallel into one root each write their own file
     /// ([`manifest_file`]).
     pub fn write_file(&self, root: &Path, file: &str) -> Result<()> {
-        let path = root.join(file);
+        self.write_to(&Store::Local(root.to_path_buf()), file)
+    }
+
+    /// [`Manifest::write_file`] into a [`Store`]: on S3 by compare-and-swap
+    /// against the version last read or written ([`Store::write_manifest`]).
+    pub fn write_to(&self, store: &Store, file: &str) -> Result<()> {
         let mut text = serde_json::to_vec_pretty(self).map_err(|source| OutputError::Json {
-            path: path.clone(),
+            path: store.path_of(file),
             source,
         })?;
         text.push(b'\n');
-        write_atomic(root, file, &text)?;
-        Ok(())
+        store.write_manifest(file, &text)
     }
 }
 

@@ -33,6 +33,9 @@ pub mod fault;
 mod manifest;
 mod partition;
 mod props;
+#[cfg(feature = "s3")]
+pub mod s3;
+pub mod store;
 mod totals;
 mod tsfile;
 mod verify;
@@ -57,14 +60,15 @@ pub use props::{
     summary_writer_properties, writer_properties, writer_properties_for, Compression,
     ROW_GROUP_ROWS,
 };
+pub use store::{Location, Store, S3_BUILD_HINT};
 pub use totals::{table_totals, TableTotals};
-pub use verify::{check_parquet, shard_parts, shard_parts_in, PartFile};
+pub use verify::{check_parquet, shard_parts, shard_parts_in, shard_parts_of, PartFile};
 pub use write::{
     encode_cells, encode_parquet, encode_partitioned_summary, encode_partitioned_timeseries,
     first_u64, part_file_name, read_part, read_table, table_parts, write_cells, write_chunk_files,
-    write_encoded, write_parquet_atomic, write_partitioned_summary, write_partitioned_timeseries,
-    EncodedFile, FileInfo, HivePartition, CELLS_TABLE, SMALL_FILE_ROWS, SUMMARY_TABLE,
-    TIMESERIES_TABLE,
+    write_chunk_files_to, write_encoded, write_parquet_atomic, write_partitioned_summary,
+    write_partitioned_timeseries, EncodedFile, FileInfo, HivePartition, CELLS_TABLE,
+    SMALL_FILE_ROWS, SUMMARY_TABLE, TIMESERIES_TABLE,
 };
 
 use arrow_schema::ArrowError;
@@ -160,6 +164,23 @@ pub enum OutputError {
         found: u32,
         /// The version this build writes and reads.
         supported: u32,
+    },
+    /// An object store (or the location of one) failed or refused a request.
+    #[error("{location}: {message}")]
+    Store {
+        /// The URL of the object or prefix concerned.
+        location: String,
+        /// What went wrong, after the retries.
+        message: String,
+    },
+    /// A conditional write found another writer's object: the second
+    /// writer of a part file, or a manifest changed since it was read.
+    #[error("{location}: {message}")]
+    Conflict {
+        /// The URL of the object.
+        location: String,
+        /// What was found.
+        message: String,
     },
     /// Files read back from a table cannot be combined.
     #[error("{}: {message}", path.display())]

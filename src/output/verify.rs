@@ -3,10 +3,10 @@
 //! Parquet file ([`check_parquet`]). Reads only file sizes and footers, so
 //! it costs little however large the tables are.
 
-use super::{io_err, Result, CELLS_TABLE, SUMMARY_TABLE, TIMESERIES_TABLE};
+use super::{Result, Store, CELLS_TABLE, SUMMARY_TABLE, TIMESERIES_TABLE};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use std::collections::BTreeMap;
-use std::fs::{self, File};
+use std::fs::File;
 use std::path::{Path, PathBuf};
 
 /// One part file of a shard.
@@ -33,37 +33,28 @@ pub fn shard_parts_in(
     k: u32,
     n: u32,
 ) -> Result<BTreeMap<u64, Vec<PartFile>>> {
+    shard_parts_of(&Store::Local(root.to_path_buf()), tables, k, n)
+}
+
+/// [`shard_parts_in`] of any [`Store`] (one listing per table on S3).
+pub fn shard_parts_of(
+    store: &Store,
+    tables: &[&str],
+    k: u32,
+    n: u32,
+) -> Result<BTreeMap<u64, Vec<PartFile>>> {
     let prefix = format!("part-{k}of{n}-");
     let mut out: BTreeMap<u64, Vec<PartFile>> = BTreeMap::new();
     for &table in tables {
-        let mut stack = vec![root.join(table)];
-        while let Some(dir) = stack.pop() {
-            let entries = match fs::read_dir(&dir) {
-                Ok(e) => e,
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
-                Err(e) => return Err(io_err(&dir)(e)),
-            };
-            for entry in entries {
-                let entry = entry.map_err(io_err(&dir))?;
-                let path = entry.path();
-                let meta = entry.metadata().map_err(io_err(&path))?;
-                if meta.is_dir() {
-                    stack.push(path);
-                    continue;
-                }
-                let name = entry.file_name();
-                let chunk = name
-                    .to_str()
-                    .and_then(|n| n.strip_prefix(&prefix))
-                    .and_then(|n| n.strip_suffix(".parquet"))
-                    .and_then(|c| c.parse::<u64>().ok());
-                if let Some(c) = chunk {
-                    let rel = path.strip_prefix(root).unwrap_or(&path).to_path_buf();
-                    out.entry(c).or_default().push(PartFile {
-                        path: rel,
-                        bytes: meta.len(),
-                    });
-                }
+        for (path, bytes) in store.list(table)? {
+            let chunk = path
+                .file_name()
+                .and_then(|n| n.to_str())
+                .and_then(|n| n.strip_prefix(&prefix))
+                .and_then(|n| n.strip_suffix(".parquet"))
+                .and_then(|c| c.parse::<u64>().ok());
+            if let Some(c) = chunk {
+                out.entry(c).or_default().push(PartFile { path, bytes });
             }
         }
     }

@@ -9,7 +9,7 @@ use super::columns::AxisColumns;
 use super::partition::{decode_partition_value, divide_by_partition, partition_path};
 use super::props::{summary_writer_properties, writer_properties_for, Compression};
 use super::tsfile::encode_timeseries;
-use super::{io_err, OutputError, Result};
+use super::{io_err, OutputError, Result, Store};
 use crate::sweep::cell::{CellId, ParamValue};
 use arrow_array::{ArrayRef, RecordBatch, StringArray};
 use arrow_schema::{DataType, Field, Schema};
@@ -142,16 +142,31 @@ pub fn write_encoded(root: &Path, files: &[EncodedFile]) -> Result<Vec<FileInfo>
 /// [`write_encoded`] for a sweep shard's chunk: the shard removed its
 /// stale temporaries when it started ([`super::remove_temporaries`]).
 pub fn write_chunk_files(root: &Path, files: &[EncodedFile]) -> Result<Vec<FileInfo>> {
-    write_encoded_with(root, files, Stale::Keep)
+    write_chunk_files_to(&Store::Local(root.to_path_buf()), files)
+}
+
+/// [`write_chunk_files`] into any [`Store`] (on S3: conditional creates).
+pub fn write_chunk_files_to(store: &Store, files: &[EncodedFile]) -> Result<Vec<FileInfo>> {
+    let bytes = store.put_files(&file_list(files))?;
+    Ok(file_infos(files, bytes))
 }
 
 fn write_encoded_with(root: &Path, files: &[EncodedFile], stale: Stale) -> Result<Vec<FileInfo>> {
-    let list: Vec<(PathBuf, &[u8])> = files
+    let bytes = write_files_with(root, &file_list(files), stale)?;
+    Ok(file_infos(files, bytes))
+}
+
+/// `(path, bytes)` of each file, for the writers.
+fn file_list(files: &[EncodedFile]) -> Vec<(PathBuf, &[u8])> {
+    files
         .iter()
         .map(|f| (f.path.clone(), f.data.as_slice()))
-        .collect();
-    let bytes = write_files_with(root, &list, stale)?;
-    Ok(files
+        .collect()
+}
+
+/// What was written: each file with its size as the writer reported it.
+fn file_infos(files: &[EncodedFile], bytes: Vec<u64>) -> Vec<FileInfo> {
+    files
         .iter()
         .zip(bytes)
         .map(|(f, bytes)| FileInfo {
@@ -159,7 +174,7 @@ fn write_encoded_with(root: &Path, files: &[EncodedFile], stale: Stale) -> Resul
             rows: f.rows,
             bytes,
         })
-        .collect())
+        .collect()
 }
 
 /// Encodes the summary of `rows`, one file per partition, in memory (no
