@@ -1,6 +1,7 @@
 //! `evsweep run` and `evsweep expand`.
 
 use super::CliError;
+use crate::output::{Location, Store};
 use crate::run::{self, Progress, RunOptions};
 use crate::sweep::{expand_report, load_spec, parse_shard, Plan};
 use clap::Args;
@@ -15,9 +16,10 @@ use std::time::{Duration, Instant};
 pub struct RunArgs {
     /// The sweep spec (TOML).
     spec: PathBuf,
-    /// Output root; the sweep goes to OUT/<name>/.
-    #[arg(long, default_value = "output")]
-    out: PathBuf,
+    /// Output root: a path, file:///path or s3://bucket/prefix (with the
+    /// `s3` feature); the sweep goes to OUT/<name>/.
+    #[arg(long, default_value = "output", value_parser = parse_out)]
+    out: Location,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -55,6 +57,23 @@ pub struct ShardArgs {
     /// Replace an existing output of a different spec.
     #[arg(long)]
     pub force: bool,
+}
+
+/// Parses an output root (`--out`, and the readers' folders): a path,
+/// `file:///path` or `s3://bucket/prefix`. An S3 URL in a build without
+/// the `s3` feature is refused here (exit 2), saying how to build it.
+pub fn parse_out(s: &str) -> Result<Location, String> {
+    let loc = Location::parse(s)?;
+    if loc.is_s3() && !cfg!(feature = "s3") {
+        return Err(format!("`{s}`: {}", crate::output::S3_BUILD_HINT));
+    }
+    Ok(loc)
+}
+
+/// Opens an output root parsed by [`parse_out`]; a failure (bad AWS
+/// configuration) is bad input.
+pub fn open_out(loc: &Location) -> Result<Store, CliError> {
+    Store::open(loc).map_err(|e| CliError::input(super::chain(&e)))
 }
 
 /// Arguments of `evsweep expand`.
@@ -123,8 +142,9 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     let plan = load_with(&args.spec, args.max_cells, &args.set)?;
     warn_idle_axes(&plan);
     let validate = t0.elapsed();
+    let store = open_out(&args.out)?;
     let opts = RunOptions {
-        out: args.out.clone(),
+        out: store.display_path(),
         threads: args.threads,
         shard: (k, n),
         resume: args.shards.resume,
@@ -164,7 +184,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
             }
         }
     };
-    let result = run::run(&plan, &opts, &progress);
+    let result = run::run_in(&plan, &opts, &store, &progress);
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

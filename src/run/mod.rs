@@ -25,11 +25,12 @@ mod pool;
 pub mod shard;
 mod stop;
 
-pub use shard::{open_shard, Opened, Repaired, ShardSpec};
+pub use shard::{open_shard, open_shard_in, Opened, Repaired, ShardSpec};
 pub use stop::{signal_name, StopFlag};
 
 use crate::output::{
-    self, ChunkRecord, ColumnKind, EncodedFile, OutputError, StepColumns, SummaryRow, Timings,
+    self, ChunkRecord, ColumnKind, EncodedFile, OutputError, StepColumns, Store, SummaryRow,
+    Timings,
 };
 use crate::sim::record::NoRecord;
 use crate::sim::run_trip;
@@ -299,18 +300,34 @@ struct ChunkDone {
     encode_s: f64,
 }
 
-/// Runs (this shard of) the plan. `progress` is called from the writer
-/// thread after every chunk.
+/// Runs (this shard of) the plan into the local directory `opts.out`.
+/// `progress` is called from the writer thread after every chunk.
 pub fn run(
     plan: &Plan,
     opts: &RunOptions,
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<RunReport, RunError> {
+    run_in(plan, opts, &Store::Local(opts.out.clone()), progress)
+}
+
+/// [`run`] into the output root `out` (a local directory or an S3
+/// prefix; `opts.out` is not used). On S3 there is no lock: a second
+/// writer of the same shard fails on the manifest's compare-and-swap or on
+/// a part file's conditional create (`output::store`).
+pub fn run_in(
+    plan: &Plan,
+    opts: &RunOptions,
+    out: &Store,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<RunReport, RunError> {
     let started = Instant::now();
     let (k, n) = opts.shard;
-    let root = opts.out.join(&plan.spec.name);
+    let root = out.join(&plan.spec.name);
     // Held to the end of the run; the kernel drops it however we end.
-    let _lock = take_root(&root, k, n)?;
+    let _lock = match root.as_local() {
+        Some(dir) => Some(take_root(dir, k, n)?),
+        None => None,
+    };
     let shard::Opened {
         mut manifest,
         mut status,
@@ -367,7 +384,7 @@ pub fn run(
     });
 
     let mut report = RunReport {
-        root: root.clone(),
+        root: root.display_path(),
         cells: shard_cells,
         simulated: 0,
         failed: status.cells_failed,
@@ -437,7 +454,7 @@ pub fn run(
             };
             let result = (|| {
                 let t = Instant::now();
-                let infos = output::write_chunk_files(&root, &c.files)?;
+                let infos = output::write_chunk_files_to(&root, &c.files)?;
                 let io_s = t.elapsed().as_secs_f64();
                 let bytes = infos.iter().map(|f| f.bytes).sum::<u64>();
                 status.record(
@@ -454,7 +471,7 @@ pub fn run(
                 status.timings.encode_s += c.encode_s;
                 let t = Instant::now();
                 manifest.shards.insert(key.clone(), status.clone());
-                manifest.write_file(&root, &mfile)?;
+                manifest.write_to(&root, &mfile)?;
                 status.timings.io_s += io_s + t.elapsed().as_secs_f64();
                 report.simulated += c.cells;
                 report.failed += c.failed;
@@ -478,7 +495,7 @@ pub fn run(
     });
     status.timings.total_s += started.elapsed().as_secs_f64();
     report.timings = status.timings;
-    let ended = shard::close_shard(
+    let ended = shard::close_shard_in(
         &mut manifest,
         status,
         key,

@@ -17,7 +17,7 @@
 use super::{RunError, RunOptions};
 use crate::output::{
     self, is_manifest_file, manifest_file, ChunkRecord, Manifest, OutputError, ShardState,
-    ShardStatus,
+    ShardStatus, Store,
 };
 use crate::output::{CELLS_TABLE, SUMMARY_TABLE, TIMESERIES_TABLE};
 use crate::sweep::{Plan, TimeseriesMode};
@@ -89,7 +89,7 @@ fn damaged(path: PathBuf, e: OutputError, resume: bool) -> RunError {
 }
 
 /// Checks the sweep directory and opens shard `k/n` of `plan` in it.
-pub(super) fn open(plan: &Plan, opts: &RunOptions, root: &Path) -> Result<Opened, RunError> {
+pub(super) fn open(plan: &Plan, opts: &RunOptions, root: &Store) -> Result<Opened, RunError> {
     let resolved = |chunk| super::resolved_json(plan, chunk);
     let spec = ShardSpec {
         name: &plan.spec.name,
@@ -99,13 +99,22 @@ pub(super) fn open(plan: &Plan, opts: &RunOptions, root: &Path) -> Result<Opened
         tables: &[CELLS_TABLE, SUMMARY_TABLE, TIMESERIES_TABLE],
         resolved: &resolved,
     };
-    open_shard(&spec, opts, root)
+    open_shard_in(&spec, opts, root)
 }
 
 /// Checks the output directory `root` and opens shard `k/n` of `spec` in
 /// it: refuses another spec's output (unless `force`), starts the shard
 /// afresh or, with `resume`, keeps its intact done chunks.
 pub fn open_shard(spec: &ShardSpec, opts: &RunOptions, root: &Path) -> Result<Opened, RunError> {
+    open_shard_in(spec, opts, &Store::Local(root.to_path_buf()))
+}
+
+/// [`open_shard`] in any [`Store`]: a local directory or an S3 prefix.
+pub fn open_shard_in(
+    spec: &ShardSpec,
+    opts: &RunOptions,
+    root: &Store,
+) -> Result<Opened, RunError> {
     let (k, n) = opts.shard;
     let mfile = manifest_file(k, n);
     let hash = output::spec_hash(spec.spec_text);
@@ -114,22 +123,22 @@ pub fn open_shard(spec: &ShardSpec, opts: &RunOptions, root: &Path) -> Result<Op
     // spec's output is never silently mixed with this one.
     let mut other_spec = None;
     let differs = |m: &Manifest| super::first_difference(&m.spec_text, spec.spec_text);
-    for name in manifest_names(root)? {
+    for name in manifest_names_in(root)? {
         if name == mfile {
             continue;
         }
-        match Manifest::read_file(root, &name) {
+        match Manifest::read_from(root, &name) {
             Ok(Some(m)) if m.spec_hash != hash => other_spec = Some((m.name.clone(), differs(&m))),
             Ok(_) => {}
             Err(_) if opts.force => {
                 other_spec = Some((format!("unreadable {name}"), String::new()))
             }
-            Err(e) => return Err(damaged(root.join(&name), e, false)),
+            Err(e) => return Err(damaged(root.path_of(&name), e, false)),
         }
     }
-    let own = match Manifest::read_file(root, &mfile) {
+    let own = match Manifest::read_from(root, &mfile) {
         Ok(m) => m,
-        Err(e) if opts.resume => return Err(damaged(root.join(&mfile), e, true)),
+        Err(e) if opts.resume => return Err(damaged(root.path_of(&mfile), e, true)),
         // A fresh run replaces a damaged manifest of its own shard.
         Err(_) => None,
     };
@@ -140,19 +149,22 @@ pub fn open_shard(spec: &ShardSpec, opts: &RunOptions, root: &Path) -> Result<Op
     if let Some((existing, differs)) = other_spec {
         if !opts.force {
             return Err(RunError::DifferentSpec {
-                root: root.to_path_buf(),
+                root: root.display_path(),
                 existing,
                 differs,
             });
         }
         if opts.resume {
-            return Err(RunError::NothingToResume(root.to_path_buf()));
+            return Err(RunError::NothingToResume(root.display_path()));
         }
         clear(root, None)?;
     }
     let shard_prefix = format!("part-{k}of{n}-");
     // Only this shard's leftovers: other shards may be writing right now.
-    output::remove_temporaries(root, Some(&[shard_prefix.as_str(), mfile.as_str()]))?;
+    // (An object store has none: an object appears whole or not at all.)
+    if let Some(dir) = root.as_local() {
+        output::remove_temporaries(dir, Some(&[shard_prefix.as_str(), mfile.as_str()]))?;
+    }
     let key = Manifest::shard_key(k as u32, n as u32);
 
     let (manifest, status, repaired) = match (opts.resume, own) {
@@ -160,15 +172,15 @@ pub fn open_shard(spec: &ShardSpec, opts: &RunOptions, root: &Path) -> Result<Op
             let mut status = m
                 .shards
                 .remove(&key)
-                .ok_or_else(|| RunError::NothingToResume(root.to_path_buf()))?;
+                .ok_or_else(|| RunError::NothingToResume(root.display_path()))?;
             let repaired = verify(root, spec.tables, k, n, &mut status)?;
             status.status = ShardState::Running;
             status.finished_at = None;
             m.shards.insert(key.clone(), status.clone());
-            m.write_file(root, &mfile)?;
+            m.write_to(root, &mfile)?;
             (m, status, repaired)
         }
-        (true, None) => return Err(RunError::NothingToResume(root.to_path_buf())),
+        (true, None) => return Err(RunError::NothingToResume(root.display_path())),
         (false, _) => {
             let chunk = opts.chunk_cells.unwrap_or(spec.default_chunk).max(1);
             let mut m = Manifest::new(
@@ -180,7 +192,7 @@ pub fn open_shard(spec: &ShardSpec, opts: &RunOptions, root: &Path) -> Result<Op
             let status = ShardStatus::started(SystemTime::now());
             m.shards.insert(key.clone(), status.clone());
             // The manifest that claims nothing first, then the old files go.
-            m.write_file(root, &mfile)?;
+            m.write_to(root, &mfile)?;
             clear(root, Some(&shard_prefix))?;
             (m, status, Vec::new())
         }
@@ -209,10 +221,26 @@ pub fn open_shard(spec: &ShardSpec, opts: &RunOptions, root: &Path) -> Result<Op
 #[allow(clippy::too_many_arguments)]
 pub fn close_shard(
     manifest: &mut Manifest,
-    mut status: ShardStatus,
+    status: ShardStatus,
     key: String,
     mfile: &str,
     root: &Path,
+    failed: bool,
+    stop: Option<i32>,
+    chunks: u64,
+) -> Result<(), RunError> {
+    let root = Store::Local(root.to_path_buf());
+    close_shard_in(manifest, status, key, mfile, &root, failed, stop, chunks)
+}
+
+/// [`close_shard`] in any [`Store`].
+#[allow(clippy::too_many_arguments)]
+pub fn close_shard_in(
+    manifest: &mut Manifest,
+    mut status: ShardStatus,
+    key: String,
+    mfile: &str,
+    root: &Store,
     failed: bool,
     stop: Option<i32>,
     chunks: u64,
@@ -226,7 +254,7 @@ pub fn close_shard(
                 signal,
                 done,
                 total: chunks,
-                root: root.to_path_buf(),
+                root: root.display_path(),
             }),
         ),
         None => (ShardState::Complete, Ok(())),
@@ -237,34 +265,25 @@ pub fn close_shard(
     }
     manifest.shards.insert(key, status);
     if state == ShardState::Complete {
-        manifest.write_file(root, mfile)?;
+        manifest.write_to(root, mfile)?;
     } else {
         // Best effort: the error that stopped the run is the one to
         // report (a full disk may refuse this write too), and the
         // manifest on disk is consistent either way.
-        let _ = manifest.write_file(root, mfile);
+        let _ = manifest.write_to(root, mfile);
     }
     outcome
 }
 
 /// Names of the manifest files in `root` (none if it does not exist).
 pub fn manifest_names(root: &Path) -> Result<Vec<String>, RunError> {
-    let entries = match std::fs::read_dir(root) {
-        Ok(e) => e,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(error) => {
-            return Err(RunError::Io {
-                path: root.to_path_buf(),
-                error,
-            })
-        }
-    };
-    let mut names: Vec<String> = entries
-        .flatten()
-        .filter_map(|e| e.file_name().to_str().map(str::to_string))
-        .filter(|n| is_manifest_file(n))
-        .collect();
-    names.sort();
+    manifest_names_in(&Store::Local(root.to_path_buf()))
+}
+
+/// [`manifest_names`] of any [`Store`].
+pub fn manifest_names_in(root: &Store) -> Result<Vec<String>, RunError> {
+    let mut names = root.top_names()?;
+    names.retain(|n| is_manifest_file(n));
     Ok(names)
 }
 
@@ -272,13 +291,13 @@ pub fn manifest_names(root: &Path) -> Result<Vec<String>, RunError> {
 /// whose files are missing, extra, of another size or not whole Parquet
 /// files is forgotten and its files removed. Returns those chunks.
 fn verify(
-    root: &Path,
+    root: &Store,
     tables: &[&str],
     k: u64,
     n: u64,
     status: &mut ShardStatus,
 ) -> Result<Vec<Repaired>, RunError> {
-    let parts = output::shard_parts_in(root, tables, k as u32, n as u32)?;
+    let parts = output::shard_parts_of(root, tables, k as u32, n as u32)?;
     let mut repaired = Vec::new();
     let done: Vec<(u64, ChunkRecord)> = status.chunks_done.iter().map(|(c, r)| (*c, *r)).collect();
     for (chunk, rec) in done {
@@ -286,7 +305,7 @@ fn verify(
         let bytes: u64 = files.iter().map(|f| f.bytes).sum();
         let problem = if files.len() != rec.files as usize {
             Some((
-                root.to_path_buf(),
+                root.display_path(),
                 format!(
                     "chunk {chunk} has {} files, the manifest recorded {}",
                     files.len(),
@@ -299,29 +318,23 @@ fn verify(
                 rec.bytes
             );
             // Name the file that is not whole, if one is not.
-            let bad = files.iter().find_map(|f| {
-                output::check_parquet(&root.join(&f.path))
-                    .err()
-                    .map(|e| (f, e))
-            });
+            let bad = files
+                .iter()
+                .find_map(|f| root.check_parquet(&f.path, f.bytes).err().map(|e| (f, e)));
             Some(match bad {
-                Some((f, e)) => (root.join(&f.path), format!("{e} ({what})")),
-                None => (root.to_path_buf(), what),
+                Some((f, e)) => (root.path_of(&f.path), format!("{e} ({what})")),
+                None => (root.display_path(), what),
             })
         } else {
             files.iter().find_map(|f| {
-                output::check_parquet(&root.join(&f.path))
+                root.check_parquet(&f.path, f.bytes)
                     .err()
-                    .map(|e| (root.join(&f.path), e))
+                    .map(|e| (root.path_of(&f.path), e))
             })
         };
         if let Some((path, reason)) = problem {
             for f in files {
-                let p = root.join(&f.path);
-                std::fs::remove_file(&p).map_err(|error| RunError::Io {
-                    path: p.clone(),
-                    error,
-                })?;
+                root.delete(&f.path)?;
             }
             status.forget(chunk);
             repaired.push(Repaired {
@@ -337,30 +350,20 @@ fn verify(
 /// Removes this shard's data files (a fresh run of the same spec), or the
 /// whole dataset and every manifest (`--force` over another spec).
 /// Figures and fleet projections are kept.
-fn clear(root: &Path, only_shard: Option<&str>) -> Result<(), RunError> {
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
+fn clear(root: &Store, only_shard: Option<&str>) -> Result<(), RunError> {
+    for (rel, _) in root.list("")? {
+        let mut dirs = rel.parent().into_iter().flat_map(|p| p.components());
+        if dirs.any(|c| c.as_os_str() == "figures" || c.as_os_str() == "fleet") {
             continue;
-        };
-        for e in entries.flatten() {
-            let p = e.path();
-            let name = e.file_name().to_string_lossy().to_string();
-            if p.is_dir() {
-                if name != "figures" && name != "fleet" {
-                    stack.push(p);
-                }
-            } else {
-                let data =
-                    name.ends_with(".parquet") && only_shard.is_none_or(|s| name.starts_with(s));
-                let manifest = only_shard.is_none() && is_manifest_file(&name);
-                if data || manifest {
-                    std::fs::remove_file(&p).map_err(|error| RunError::Io {
-                        path: p.clone(),
-                        error,
-                    })?;
-                }
-            }
+        }
+        let name = rel
+            .file_name()
+            .map(|n| n.to_string_lossy())
+            .unwrap_or_default();
+        let data = name.ends_with(".parquet") && only_shard.is_none_or(|s| name.starts_with(s));
+        let manifest = only_shard.is_none() && is_manifest_file(&name);
+        if data || manifest {
+            root.delete(&rel)?;
         }
     }
     Ok(())
