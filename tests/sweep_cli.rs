@@ -369,6 +369,33 @@ fn bad_specs_exit_2_naming_the_problem() {
 }
 
 #[test]
+fn output_roots_of_unknown_schemes_exit_2_naming_the_allowed_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = root().join("sweeps/paper-2021.toml");
+    let spec = spec.to_str().unwrap();
+    let out = evsweep(dir.path(), &["run", spec, "--out", "gs://b/x", "--quiet"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("unsupported scheme `gs://`") && err.contains("s3://bucket/prefix"),
+        "{err}"
+    );
+    // A file:// root is a local directory, as a plain path.
+    let url = format!("file://{}", dir.path().join("o").display());
+    let out = evsweep(dir.path(), &["run", spec, "--out", &url, "--quiet"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.path().join("o/paper-2021/manifest.json").is_file());
+    // No file was written anywhere else.
+    let entries = std::fs::read_dir(dir.path()).unwrap().count();
+    assert_eq!(entries, 1);
+}
+
+#[test]
 fn expand_shows_the_grid_without_running() {
     let out = evsweep(
         &root(),

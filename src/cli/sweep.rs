@@ -63,8 +63,13 @@ pub struct ShardArgs {
 /// `file:///path` or `s3://bucket/prefix`. An S3 URL in a build without
 /// the `s3` feature is refused here (exit 2), saying how to build it.
 pub fn parse_out(s: &str) -> Result<Location, String> {
+    check_out(s, cfg!(feature = "s3"))
+}
+
+/// [`parse_out`] in a build with (`s3_built`) or without the `s3` feature.
+fn check_out(s: &str, s3_built: bool) -> Result<Location, String> {
     let loc = Location::parse(s)?;
-    if loc.is_s3() && !cfg!(feature = "s3") {
+    if loc.is_s3() && !s3_built {
         return Err(format!("`{s}`: {}", crate::output::S3_BUILD_HINT));
     }
     Ok(loc)
@@ -228,4 +233,25 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn s3_roots_need_the_feature_and_other_schemes_are_refused() {
+        let e = check_out("s3://b/x", false).unwrap_err();
+        assert!(
+            e.contains("`s3://b/x`") && e.contains("--features s3"),
+            "{e}"
+        );
+        assert!(check_out("s3://b/x", true).unwrap().is_s3());
+        assert_eq!(
+            check_out("file:///tmp/o", false).unwrap(),
+            Location::Local("/tmp/o".into())
+        );
+        let e = check_out("gs://b/x", true).unwrap_err();
+        assert!(e.contains("unsupported scheme `gs://`"), "{e}");
+    }
 }
