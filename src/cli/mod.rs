@@ -10,6 +10,7 @@ mod engine_curves;
 mod external;
 mod ghg;
 mod hints;
+pub mod remote;
 mod sensitivity;
 mod set;
 mod sweep;

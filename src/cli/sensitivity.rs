@@ -21,7 +21,8 @@ use std::path::PathBuf;
 /// Arguments of `evsweep sensitivity`.
 #[derive(Debug, Args)]
 pub struct SensitivityArgs {
-    /// The sweep's output folder, e.g. output/sensitivity.
+    /// The sweep's output folder, e.g. output/sensitivity (or
+    /// s3://bucket/prefix/sensitivity, with the `s3` feature).
     dir: PathBuf,
     /// A summary column to analyse (repeatable; default:
     /// consumption_kwh_per_100km, range_km and the GHG columns present).
@@ -62,7 +63,36 @@ const DEFAULT_MAX_CELLS: u64 = 10_000_000;
 
 /// Runs `evsweep sensitivity`: a folder that is not a sampled sweep, or a
 /// bad option, is exit code 2; an incomplete design or an IO failure is 1.
-pub fn run(args: SensitivityArgs) -> Result<(), CliError> {
+/// An `s3://` folder is read from a local copy of its summaries, cells and
+/// manifests, and the tables written go back to its `sensitivity/`.
+pub fn run(mut args: SensitivityArgs) -> Result<(), CliError> {
+    let dir = super::remote::ReadDir::open(&args.dir, &["timeseries", "figures", "fleet"])?;
+    if !dir.is_remote() {
+        return run_local(args);
+    }
+    let spec_target = sample_of(&dir.path).ok().flatten().and_then(|s| s.target);
+    if args.target_ci.is_some() || spec_target.is_some() {
+        return Err(CliError::input(format!(
+            "{}: extension rounds (--target-ci, or the spec's [sample] target_ci) run new sweeps, \
+             which go to local folders only; copy the sweep to a local folder and run there",
+            args.dir.display()
+        )));
+    }
+    let remote = std::mem::replace(&mut args.dir, dir.path.clone());
+    let quiet = args.quiet;
+    run_local(args)?;
+    let n = dir.upload("sensitivity")?;
+    if !quiet {
+        eprintln!(
+            "evsweep: uploaded {n} files to {}/sensitivity/",
+            remote.display()
+        );
+    }
+    Ok(())
+}
+
+/// [`run`] on a local folder.
+fn run_local(args: SensitivityArgs) -> Result<(), CliError> {
     if args.dir.is_file() {
         // A spec given where its output belongs: say which command comes first.
         let name = std::fs::read_to_string(&args.dir)

@@ -2,8 +2,9 @@
 //! runs): the fleet and grid-demand projection over a finished sweep.
 
 use clap::{CommandFactory, Parser};
+use evsweep::cli::remote::ReadDir;
 use evsweep::cli::{chain, CliError};
-use evsweep_fleet::{run_fleet_command, FleetPaths};
+use evsweep_fleet::{load_fleet, run_fleet_command, type_approval_dir, FleetPaths, FLEET_DIR};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -19,7 +20,8 @@ use std::process::ExitCode;
 pub struct FleetArgs {
     /// The fleet spec (TOML, e.g. fleets/germany-2030.toml).
     fleet: PathBuf,
-    /// The real-world sweep's output folder, e.g. output/fleet-germany.
+    /// The real-world sweep's output folder, e.g. output/fleet-germany
+    /// (or s3://bucket/prefix/fleet-germany, with the `s3` feature).
     #[arg(long)]
     from: PathBuf,
     /// The type-approval sweep's output folder (default: the fleet's
@@ -41,13 +43,30 @@ pub fn main() -> ExitCode {
     evsweep::cli::run_command(FleetArgs::command(), run)
 }
 
-/// Runs the projection.
+/// Folders of a sweep a projection never reads.
+const SKIP: [&str; 3] = ["timeseries", "figures", "fleet"];
+
+/// Runs the projection. An `s3://` sweep (and its type-approval sweep) is
+/// read from a local copy; without `--out`, the tables go back to the
+/// sweep's `fleet/<fleet name>/` prefix.
 fn run(args: FleetArgs) -> Result<(), CliError> {
+    let from = ReadDir::open(&args.from, &SKIP)?;
+    let mut out = args.out.clone();
+    let ta = match (&args.type_approval, from.is_remote()) {
+        (Some(t), _) => Some(ReadDir::open(t, &SKIP)?),
+        (None, false) => None,
+        (None, true) => {
+            let spec = load_fleet(&args.fleet).map_err(CliError::input)?;
+            let beside = type_approval_dir(&spec, &args.from, None);
+            out = out.or_else(|| Some(from.path.join(FLEET_DIR).join(&spec.name)));
+            Some(ReadDir::open(&beside, &SKIP)?)
+        }
+    };
     let report = run_fleet_command(FleetPaths {
         fleet: &args.fleet,
-        from: &args.from,
-        type_approval: args.type_approval.as_deref(),
-        out: args.out.as_deref(),
+        from: &from.path,
+        type_approval: ta.as_ref().map(|t| t.path.as_path()),
+        out: out.as_deref(),
     })
     .map_err(|e| {
         if e.is_input_error() {
@@ -56,6 +75,15 @@ fn run(args: FleetArgs) -> Result<(), CliError> {
             CliError::runtime(chain(&e))
         }
     })?;
+    if args.out.is_none() {
+        let n = from.upload(FLEET_DIR)?;
+        if from.is_remote() && !args.quiet {
+            eprintln!(
+                "evsweep: uploaded {n} files to {}/{FLEET_DIR}/",
+                args.from.display()
+            );
+        }
+    }
     if !args.quiet {
         return evsweep::cli::print(&format!("{report}\n"));
     }
