@@ -60,7 +60,7 @@ pub use props::{
     summary_writer_properties, writer_properties, writer_properties_for, Compression,
     ROW_GROUP_ROWS,
 };
-pub use store::{Location, Store, S3_BUILD_HINT};
+pub use store::{LocalCopy, Location, Store, S3_BUILD_HINT};
 pub use totals::{table_totals, TableTotals};
 pub use verify::{check_parquet, shard_parts, shard_parts_in, shard_parts_of, PartFile};
 pub use write::{

@@ -357,7 +357,11 @@ impl S3Store {
         let rel = key_of(rel);
         let key = self.key(&rel);
         match self.rt.block_on(self.retry(|| self.store.delete(&key))) {
-            Ok(()) | Err(object_store::Error::NotFound { .. }) => Ok(()),
+            Ok(()) | Err(object_store::Error::NotFound { .. }) => {
+                // Gone: a later write of the key creates it afresh.
+                self.forget(&key);
+                Ok(())
+            }
             Err(e) => Err(self.err(&rel, e)),
         }
     }
@@ -578,6 +582,13 @@ mod tests {
         assert!(a.write_swap("manifest.json", b"5").is_err());
         // Writing what is there already counts as done (a lost answer).
         a.write_swap("manifest.json", b"4").unwrap();
+        // Deleted (a --force over another spec): the next write creates it.
+        a.delete(Path::new("manifest.json")).unwrap();
+        a.write_swap("manifest.json", b"6").unwrap();
+        assert_eq!(
+            a.read("manifest.json").unwrap().as_deref(),
+            Some(b"6".as_slice())
+        );
         assert_eq!(a.top_names().unwrap(), vec!["manifest.json".to_string()]);
         assert!(a.requests() > 0);
     }

@@ -152,6 +152,46 @@ impl Store {
         }
     }
 
+    /// [`Store::open`] of a path that may hold a URL (`s3://…`, `file://…`),
+    /// for options kept as paths.
+    pub fn open_path(p: &Path) -> Result<Store> {
+        let text = p.to_string_lossy();
+        match text.contains("://") {
+            false => Ok(Store::Local(p.to_path_buf())),
+            true => Store::open(
+                &Location::parse(&text).map_err(|message| OutputError::Store {
+                    location: text.to_string(),
+                    message,
+                })?,
+            ),
+        }
+    }
+
+    /// The local folder to read and write this store's files in: the
+    /// directory itself, or for an object store a [`LocalCopy`] (but the
+    /// top-level folders `skip`), made into `copy` on the first call.
+    pub fn local_root(&self, copy: &mut Option<LocalCopy>, skip: &[&str]) -> Result<PathBuf> {
+        if let Some(dir) = self.as_local() {
+            return Ok(dir.to_path_buf());
+        }
+        if copy.is_none() {
+            *copy = Some(LocalCopy::of(self, skip)?);
+        }
+        Ok(copy.as_ref().map(|c| c.path.clone()).unwrap_or_default())
+    }
+
+    /// Removes the files `names` and every file under the folders `names`
+    /// (missing ones are no error).
+    pub fn remove_all(&self, names: &[&str]) -> Result<()> {
+        for name in names {
+            self.delete(Path::new(name))?;
+            for (rel, _) in self.list(name)? {
+                self.delete(&rel)?;
+            }
+        }
+        Ok(())
+    }
+
     /// The store of `name` under this one (same connection).
     pub fn join(&self, name: &str) -> Store {
         match self {
@@ -287,10 +327,9 @@ impl Store {
     }
 
     /// Copies every file under the root, except under the folders `skip`,
-    /// into the local directory `dest` (for readers: `evsweep sensitivity`
-    /// and `evsweep fleet --from` read an S3 sweep from a local copy).
-    /// Returns the number of files. A local store is not copied: use it
-    /// where it is ([`Store::as_local`]).
+    /// into the local directory `dest` ([`LocalCopy`]). Returns the number
+    /// of files. A local store is not copied: use it where it is
+    /// ([`Store::as_local`]).
     pub fn mirror_to(&self, dest: &Path, skip: &[&str]) -> Result<u64> {
         match self {
             Store::Local(root) => {
@@ -312,6 +351,65 @@ impl Store {
             #[cfg(feature = "s3")]
             Store::S3(s) => s.requests(),
         }
+    }
+}
+
+/// A local copy of an object-store prefix for code that reads and writes
+/// files (the readers, `evsweep charging`'s reduce step): made by
+/// [`LocalCopy::of`] in a temporary folder, written back file by file with
+/// [`LocalCopy::upload`], removed when dropped.
+#[derive(Debug)]
+pub struct LocalCopy {
+    /// The local folder holding the copy.
+    pub path: PathBuf,
+    store: Store,
+    temp: PathBuf,
+}
+
+impl LocalCopy {
+    /// Copies `store` but its top-level folders `skip` into a new
+    /// temporary folder (named after the prefix's last part).
+    pub fn of(store: &Store, skip: &[&str]) -> Result<LocalCopy> {
+        static COPIES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let n = COPIES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let temp = std::env::temp_dir().join(format!("evsweep-copy-{}-{n}", std::process::id()));
+        let shown = store.display_path();
+        let name = shown
+            .file_name()
+            .map_or("root".into(), |f| f.to_os_string());
+        let copy = LocalCopy {
+            path: temp.join(name),
+            store: store.clone(),
+            temp,
+        };
+        std::fs::create_dir_all(&copy.path).map_err(io_err(&copy.path))?;
+        store.mirror_to(&copy.path, skip)?;
+        Ok(copy)
+    }
+
+    /// Uploads every file under `<path>/<sub>` (or the file `sub`) to the
+    /// same keys of the store, each replaced by [`Store::write_manifest`]
+    /// (compare-and-swap on S3). Returns the number of files.
+    pub fn upload(&self, sub: &str) -> Result<u64> {
+        let local = Store::Local(self.path.clone());
+        let files = match self.path.join(sub).is_file() {
+            true => vec![PathBuf::from(sub)],
+            false => local.list(sub)?.into_iter().map(|(p, _)| p).collect(),
+        };
+        for rel in &files {
+            let path = self.path.join(rel);
+            let bytes = std::fs::read(&path).map_err(io_err(&path))?;
+            let key = rel.to_string_lossy().replace('\\', "/");
+            self.store.write_manifest(&key, &bytes)?;
+        }
+        Ok(files.len() as u64)
+    }
+}
+
+impl Drop for LocalCopy {
+    fn drop(&mut self) {
+        // Best effort: a leftover copy in the temporary folder harms nothing.
+        let _ = std::fs::remove_dir_all(&self.temp);
     }
 }
 

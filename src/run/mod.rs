@@ -227,6 +227,12 @@ fn unwritable(e: &std::io::Error) -> bool {
     ) || e.raw_os_error() == Some(libc::EPERM)
 }
 
+/// [`take_root`] for a local store; nothing for an object store, where the
+/// manifest's compare-and-swap refuses a second writer instead.
+pub fn take_root_in(root: &Store, k: u64, n: u64) -> Result<Option<ShardLock>, RunError> {
+    root.as_local().map(|dir| take_root(dir, k, n)).transpose()
+}
+
 /// Creates the sweep directory and takes shard `k/n`'s lock in it (held
 /// until the returned lock is dropped).
 pub fn take_root(root: &std::path::Path, k: u64, n: u64) -> Result<ShardLock, RunError> {
@@ -324,10 +330,7 @@ pub fn run_in(
     let (k, n) = opts.shard;
     let root = out.join(&plan.spec.name);
     // Held to the end of the run; the kernel drops it however we end.
-    let _lock = match root.as_local() {
-        Some(dir) => Some(take_root(dir, k, n)?),
-        None => None,
-    };
+    let _lock = take_root_in(&root, k, n)?;
     let shard::Opened {
         mut manifest,
         mut status,
