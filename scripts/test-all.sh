@@ -10,15 +10,21 @@ export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/evsweep/target}"
 
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
-# The whole workspace: the core and the fleet projection (crates/evsweep-fleet).
+# The whole workspace: the core and the fleet projection (crates/evsweep-fleet),
+# without and with the `s3` feature (the object-store output, off by default).
 echo "== cargo clippy"
 cargo clippy --workspace --all-targets -- -D warnings
+echo "== cargo clippy --features s3"
+cargo clippy --workspace --all-targets --features evsweep/s3 -- -D warnings
 # Builds both binaries side by side in $CARGO_TARGET_DIR/debug (the
 # integration tests run them), where `evsweep fleet` (the fleet CLI tests,
 # the reference outputs, the fleet notebook) finds evsweep-fleet. No separate
 # `cargo build`: without the dev-dependencies it resolves other features
-# and would compile the dependencies (Polars) a second time.
-echo "== cargo test"
-cargo test --workspace --all-targets
+# and would compile the dependencies (Polars) a second time. With `s3`, so
+# that the binaries the S3 checks run can write to an object store.
+echo "== cargo test --features s3"
+cargo test --workspace --all-targets --features evsweep/s3
 echo "== Python: reference outputs, readers, notebooks"
 bash scripts/python-checks.sh "$CARGO_TARGET_DIR/debug/evsweep"
+echo "== S3: a local moto server, shards, kill and resume, faults"
+bash scripts/s3-checks.sh "$CARGO_TARGET_DIR/debug/evsweep"
