@@ -18,7 +18,7 @@ use super::year::{unscaled_km, ClassYear, World};
 use super::ChargingError;
 use crate::climate::Climate;
 use crate::fleet::SeasonEnergy;
-use crate::output::spec_hash;
+use crate::output::{spec_hash, Store};
 use crate::rng::StableHasher;
 use crate::run::StopFlag;
 use crate::sim::config::{vehicle_from_table, vehicle_toml, TripConfig};
@@ -33,7 +33,8 @@ const K_RANGE: (f64, f64) = (0.6, 1.6);
 /// Options of a run.
 #[derive(Debug, Clone)]
 pub struct Options {
-    /// Output root: the run writes `<out>/charging/<name>/`.
+    /// Output root: the run writes `<out>/charging/<name>/` (a path, or an
+    /// `s3://bucket/prefix` URL held as one: `Store::open_path`).
     pub out: PathBuf,
     /// Worker threads (default: all cores).
     pub threads: Option<usize>,
@@ -153,7 +154,13 @@ pub(super) struct Inputs {
 /// step over the complete shards in the output folder.
 pub fn run(spec_path: &Path, opts: &Options) -> Result<Report, ChargingError> {
     let inputs = prepare(spec_path, opts)?;
-    let root = opts.out.join("charging").join(&inputs.spec.name);
+    // An S3 `--out` (`Store::open_path`): the shards write there; the
+    // reduce step runs on a local copy, its tables uploaded after.
+    let store = Store::open_path(&opts.out)?
+        .join("charging")
+        .join(&inputs.spec.name);
+    let mut copy = None;
+    let mut root = store.display_path();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.unwrap_or(0))
         .build()
@@ -164,18 +171,21 @@ pub fn run(spec_path: &Path, opts: &Options) -> Result<Report, ChargingError> {
     let started = Instant::now();
     let (k_class, warnings) = pool.install(|| scale_factors(&inputs));
     let shard = if opts.merge {
+        root = store.local_root(&mut copy, &["sessions"])?;
         check_shards(&root, &spec_hash(&inputs.spec_text))?;
         None
     } else {
-        if !opts.resume && crate::run::shard::manifest_names(&root)?.is_empty() {
+        let old = crate::run::shard::manifest_names_in(&store)?.is_empty();
+        if let Some(dir) = store.as_local().filter(|_| !opts.resume && old) {
             // An output of a build before runs had manifests.
-            write::clear(&root)?;
+            write::clear(dir)?;
         }
-        Some(pool.install(|| run_shard(&inputs, &k_class, opts, &root))?)
+        Some(pool.install(|| run_shard(&inputs, &k_class, opts, &store))?)
     };
     let mut warnings = warnings;
     let mut season = None;
     let scenarios = if opts.merge || opts.shard.1 == 1 {
+        root = store.local_root(&mut copy, &["sessions"])?;
         let mut s = pool.install(|| reduce(&inputs, &root))?;
         match pool.install(|| season_based(&inputs)) {
             Ok(e) => {
@@ -199,7 +209,7 @@ pub fn run(spec_path: &Path, opts: &Options) -> Result<Report, ChargingError> {
         .zip(k_class.iter().copied())
         .collect();
     let report = Report {
-        root: root.clone(),
+        root: store.display_path(),
         vehicle_years: inputs.counts.iter().sum::<u64>() * inputs.scenarios.len() as u64,
         shard,
         seconds: started.elapsed().as_secs_f64(),
@@ -211,6 +221,12 @@ pub fn run(spec_path: &Path, opts: &Options) -> Result<Report, ChargingError> {
     };
     if !report.scenarios.is_empty() {
         write::summary_json(&root, &inputs.spec, &report)?;
+    }
+    if let Some(c) = &copy {
+        // The tables first, the summary (the mark of a finished run) last.
+        for name in write::REDUCED.iter().rev() {
+            c.upload(name)?;
+        }
     }
     Ok(report)
 }

@@ -22,11 +22,10 @@ use super::run::{Inputs, Options};
 use super::spec::{Scenario, Strategy};
 use super::write::{self, VehicleRow, SHARD_TABLES};
 use super::ChargingError;
-use crate::output::{self, ChunkRecord};
-use crate::run::shard::close_shard;
-use crate::run::{open_shard, take_root, Repaired, RunOptions, ShardSpec, StopFlag};
+use crate::output::{self, ChunkRecord, Store};
+use crate::run::shard::close_shard_in;
+use crate::run::{open_shard_in, take_root_in, Repaired, RunOptions, ShardSpec, StopFlag};
 use rayon::prelude::*;
-use std::path::Path;
 use std::time::Instant;
 
 /// Vehicles per chunk: a chunk's year results (pieces, sessions) are held
@@ -84,13 +83,13 @@ pub(super) fn run_shard(
     inp: &Inputs,
     k_class: &[f64],
     opts: &Options,
-    root: &Path,
+    root: &Store,
 ) -> Result<ShardReport, ChargingError> {
     let started = Instant::now();
     let (k, n) = opts.shard;
     let vehicles: u64 = inp.counts.iter().sum();
     // Held to the end of the shard; the kernel drops it however we end.
-    let _lock = take_root(root, k, n)?;
+    let _lock = take_root_in(root, k, n)?;
     let fn_resolved = |chunk| resolved(inp, chunk);
     let spec = ShardSpec {
         name: &inp.spec.name,
@@ -101,7 +100,7 @@ pub(super) fn run_shard(
         resolved: &fn_resolved,
     };
     let run_opts = RunOptions {
-        out: root.to_path_buf(),
+        out: root.display_path(),
         threads: opts.threads,
         shard: (k, n),
         resume: opts.resume,
@@ -116,11 +115,14 @@ pub(super) fn run_shard(
         key,
         chunk_cells,
         repaired,
-    } = open_shard(&spec, &run_opts, root)?;
+    } = open_shard_in(&spec, &run_opts, root)?;
     if !opts.resume {
         // A shard started afresh makes the reduce step's output stale: it
         // goes, so that no summary describes parts that are being rewritten.
-        write::clear_reduced(root)?;
+        match root.as_local() {
+            Some(dir) => write::clear_reduced(dir)?,
+            None => root.remove_all(&write::REDUCED)?,
+        }
     }
     let stop = || opts.stop.and_then(StopFlag::requested);
 
@@ -173,7 +175,7 @@ pub(super) fn run_shard(
         };
         status.timings.simulate_s += t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let written = output::write_chunk_files(root, &files).and_then(|infos| {
+        let written = output::write_chunk_files_to(root, &files).and_then(|infos| {
             status.record(
                 chunk,
                 ChunkRecord {
@@ -184,7 +186,7 @@ pub(super) fn run_shard(
                 },
             );
             manifest.shards.insert(key.clone(), status.clone());
-            manifest.write_file(root, &mfile)
+            manifest.write_to(root, &mfile)
         });
         status.timings.io_s += t.elapsed().as_secs_f64();
         if let Err(e) = written {
@@ -197,7 +199,7 @@ pub(super) fn run_shard(
         }
     }
     status.timings.total_s += started.elapsed().as_secs_f64();
-    let ended = close_shard(
+    let ended = close_shard_in(
         &mut manifest,
         status,
         key,

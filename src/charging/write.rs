@@ -53,6 +53,9 @@ pub fn clear(root: &Path) -> Result<(), ChargingError> {
     Ok(())
 }
 
+/// What the reduce step writes, `summary.json` first (see [`clear_reduced`]).
+pub const REDUCED: [&str; 5] = ["summary.json", TABLES[2], TABLES[3], TABLES[4], TABLES[5]];
+
 /// Removes what the reduce step writes: `demand/`, `demand_hourly/`, the
 /// signal tables and `summary.json` (the summary first: it is the mark of
 /// a finished run).

@@ -4,6 +4,7 @@
 use super::sweep::ShardArgs;
 use super::CliError;
 use crate::charging::{self, Options, Progress, Report};
+use crate::output::Location;
 use crate::sweep::parse_shard;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -16,9 +17,10 @@ use std::sync::Arc;
 pub struct ChargingArgs {
     /// The charging spec (TOML), e.g. charging/germany-2030.toml.
     spec: PathBuf,
-    /// Output root; the run goes to OUT/charging/<name>/.
-    #[arg(long, default_value = "output")]
-    out: PathBuf,
+    /// Output root: a path, file:///path or s3://bucket/prefix (with the
+    /// `s3` feature); the run goes to OUT/charging/<name>/.
+    #[arg(long, default_value = "output", value_parser = super::sweep::parse_out)]
+    out: Location,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -55,7 +57,10 @@ pub fn run(a: ChargingArgs) -> Result<(), CliError> {
         b
     });
     let opts = Options {
-        out: a.out,
+        out: match a.out {
+            Location::Local(p) => p,
+            url => PathBuf::from(url.to_string()),
+        },
         threads: a.threads,
         vehicles_per_class: a.vehicles_per_class,
         shard,

@@ -12,7 +12,10 @@ goes to 127.0.0.1. Checks, each against a local run of the same command:
 5. a part file under the same key with other bytes (a second writer): the
    run stops, exit 1, naming the key;
 6. the readers on s3:// folders: `evsweep sensitivity` and `evsweep fleet
-   --from` write back, byte for byte, the tables they write locally.
+   --from` write back, byte for byte, the tables they write locally;
+7. the charging example (2 vehicles per class) to s3://, unsharded and as
+   three parallel shards then --merge: every file byte for byte the local
+   run's; the demand table read back by Polars equal row for row.
 """
 
 import json
@@ -184,7 +187,34 @@ def main():
         assert all(theirs[k] == v for k, v in mine.items()), sweep
         print(f"evsweep {sub} from s3://: {len(mine)} files written back byte-identical")
 
-    print("6 passed, 0 failed")
+    # 7. The charging example, unsharded and as three parallel shards + --merge.
+    ch = ["charging", "charging/germany-2030.toml", "--vehicles-per-class", "2"]
+    run(*ch, "--out", str(tmp / "ch"))
+    run(*ch, "--out", f"s3://{BUCKET}/ch")
+    parts = same_output(objects("ch/charging/germany-2030"), files(tmp / "ch/charging/germany-2030"))
+    for k in range(3):
+        run(*ch, "--out", str(tmp / "ch3"), "--shard", f"{k}/3")
+    run(*ch, "--out", str(tmp / "ch3"), "--merge")
+    procs = [subprocess.Popen([BIN, *ch, "--out", f"s3://{BUCKET}/ch3", "--shard", f"{k}/3",
+                               "--quiet"]) for k in range(3)]
+    assert [p.wait() for p in procs] == [0, 0, 0]
+    run(*ch, "--out", f"s3://{BUCKET}/ch3", "--merge")
+    local3 = files(tmp / "ch3/charging/germany-2030")
+    parts3 = same_output(objects("ch3/charging/germany-2030"), local3)
+    # The reduce step's tables do not depend on the sharding.
+    single = files(tmp / "ch/charging/germany-2030")
+    reduced = [k for k in single if k.startswith(("demand/", "demand_hourly/")) or k == "summary.json"]
+    assert reduced and all(local3[k] == single[k] for k in reduced)
+    remote = pl.scan_parquet(f"s3://{BUCKET}/ch3/charging/germany-2030/demand/**/*.parquet",
+                             hive_partitioning=True, storage_options=opts).collect()
+    mine = pl.scan_parquet(f"{tmp}/ch/charging/germany-2030/demand/**/*.parquet",
+                           hive_partitioning=True).collect()
+    cols = remote.columns
+    assert remote.height == mine.height > 0
+    assert remote.sort(cols).equals(mine.select(cols).sort(cols))
+    print(f"charging: {parts} files unsharded, {parts3} as 3 shards + --merge, byte-identical; "
+          f"demand: {remote.height} rows equal in Polars")
+    print("7 passed, 0 failed")
 
 
 if __name__ == "__main__":
