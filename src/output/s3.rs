@@ -168,6 +168,14 @@ impl S3Store {
                     tokio::time::sleep(delay).await;
                     delay = (delay * 2).min(Duration::from_secs(10));
                 }
+                Err(e) if transient(&e) => {
+                    let text = e.to_string();
+                    let text = text.strip_prefix("Generic S3 error: ").unwrap_or(&text);
+                    return Err(object_store::Error::Generic {
+                        store: "S3",
+                        source: format!("{text} (gave up after {attempt} attempts)").into(),
+                    });
+                }
                 r => return r,
             }
         }

@@ -8,6 +8,7 @@ server) and, decided per request by a seeded random generator, instead:
 - forwards, then closes the connection without answering
   (`rate_drop_after`): the request took effect, the client cannot know.
 
+`only="PUT"` injects faults into that method's requests only.
 `pause_put=N` holds the N-th PUT of a `.parquet` key unforwarded and sets
 `paused` (the kill test then SIGKILLs the client mid-upload), until
 `release` is set. Counts of requests and of each fault are kept in
@@ -23,11 +24,12 @@ import threading
 
 class FaultProxy:
     def __init__(self, upstream_port, seed=0, rate_503=0.0, rate_drop_before=0.0,
-                 rate_drop_after=0.0, pause_put=None):
+                 rate_drop_after=0.0, pause_put=None, only=None):
         self.upstream = ("127.0.0.1", upstream_port)
         self.rng = random.Random(seed)
         self.rates = (rate_503, rate_drop_before, rate_drop_after)
         self.pause_put = pause_put
+        self.only = only
         self.paused = threading.Event()
         self.release = threading.Event()
         self.lock = threading.Lock()
@@ -71,6 +73,8 @@ class FaultProxy:
             r503, before, after = self.rates
             if pause:
                 return "pause"
+            if self.only is not None and method != self.only:
+                return "forward"
             if x < r503:
                 kind = "503"
             elif x < r503 + before:

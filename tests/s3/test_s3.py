@@ -15,7 +15,10 @@ goes to 127.0.0.1. Checks, each against a local run of the same command:
    --from` write back, byte for byte, the tables they write locally;
 7. the charging example (2 vehicles per class) to s3://, unsharded and as
    three parallel shards then --merge: every file byte for byte the local
-   run's; the demand table read back by Polars equal row for row.
+   run's; the demand table read back by Polars equal row for row;
+8. a server that never answers a PUT: after exactly 8 attempts of evsweep's
+   (each of 1 + 6 requests by object_store) the run stops, exit 1, naming
+   the key and the attempts.
 """
 
 import json
@@ -214,7 +217,18 @@ def main():
     assert remote.sort(cols).equals(mine.select(cols).sort(cols))
     print(f"charging: {parts} files unsharded, {parts3} as 3 shards + --merge, byte-identical; "
           f"demand: {remote.height} rows equal in Polars")
-    print("7 passed, 0 failed")
+
+    # 8. Transient errors that do not go away: a bounded number of attempts, then reported.
+    with FaultProxy(PORT, rate_drop_before=1.0, only="PUT") as proxy:
+        p = run("run", SPEC, "--out", f"s3://{BUCKET}/down", check=False,
+                endpoint=f"http://127.0.0.1:{proxy.port}")
+        c = dict(proxy.counts)
+    assert p.returncode == 1, (p.returncode, p.stderr)
+    assert f"s3://{BUCKET}/down/{NAME}/manifest.json" in p.stderr, p.stderr
+    assert "gave up after 8 attempts" in p.stderr, p.stderr
+    assert c["put"] == c["drop_before"] == 8 * (1 + 6), c
+    print(f"a server that drops every PUT: reported after 8 attempts ({c['put']} requests), exit 1")
+    print("8 passed, 0 failed")
 
 
 if __name__ == "__main__":
