@@ -136,6 +136,11 @@ pub struct CabinModel {
     solar_w: f64,
     cooling_cop: f64,
     blower_w: f64,
+    /// [`node_step`]'s decay over one second, `e^(−1·G/C)`, of the cabin
+    /// with the fan (`ua_eff`), of the shell alone and of the drive node:
+    /// the same every step of a trip at 1 s, so computed once (bit for bit
+    /// what `node_step` computes at `dt` = 1).
+    decay_1s: [f64; 3],
 }
 
 /// The state of the cabin and drive-coolant nodes.
@@ -197,23 +202,31 @@ impl CabinModel {
         }
         let c_cab = positive("capacity_kj_per_k", c.cabin_capacity_kj_per_k())? * 1e3;
         let ua_shell = ua * (1.0 - vent);
+        let ua_eff = ua_shell + (1.0 - r) * ua * vent;
+        let c_drive = positive("drive_capacity_kj_per_k", c.drive_capacity_kj_per_k)? * 1e3;
+        let g_drive = positive("drive_conductance_wpk", c.drive_conductance_wpk)?;
         Ok(Self {
             heater: c.heater,
-            ua_eff: ua_shell + (1.0 - r) * ua * vent,
+            ua_eff,
             ua_shell,
             c_cab,
             q_persons: non_negative("occupants", c.occupants)? * OCCUPANT_W,
             ptc_max_w: non_negative("heater_kw", c.heater_kw)? * 1e3,
             hp_10_w: non_negative("heat_pump_kw", c.heat_pump_kw)? * 1e3,
             waste_heat: c.waste_heat,
-            c_drive: positive("drive_capacity_kj_per_k", c.drive_capacity_kj_per_k)? * 1e3,
-            g_drive: positive("drive_conductance_wpk", c.drive_conductance_wpk)?,
+            c_drive,
+            g_drive,
             set_heat_c: c.heating_setpoint_c,
             cooling_above_c: c.cooling_above_c,
             cooling_set_c: c.cooling_setpoint_c,
             solar_w: c.solar_gain_kw * 1e3,
             cooling_cop: c.cooling_cop,
             blower_w: c.blower_kw * 1e3,
+            decay_1s: [
+                decay(ua_eff, c_cab, 1.0),
+                decay(ua_shell, c_cab, 1.0),
+                decay(g_drive, c_drive, 1.0),
+            ],
         })
     }
 
@@ -272,9 +285,11 @@ impl CabinModel {
     ) -> CabinStep {
         let mut out = CabinStep::default();
         let mut ua = self.ua_eff;
+        let mut e_1s = self.decay_1s[0];
         let mut q_in = self.q_persons;
         if !key_on {
             ua = self.ua_shell;
+            e_1s = self.decay_1s[1];
         } else if t_amb > self.cooling_above_c {
             // §8's steady cooling; the cabin is held at its setpoint.
             let heat_w = self.ua_eff * (t_amb - self.cooling_set_c) + self.solar_w;
@@ -292,7 +307,7 @@ impl CabinModel {
                 q_in += out.heat_w;
             }
         }
-        s.t_cab = node_step(s.t_cab, t_amb, q_in, ua, self.c_cab, dt);
+        s.t_cab = node_step_at(s.t_cab, t_amb, q_in, ua, self.c_cab, dt, e_1s);
         self.drive_node(s, t_amb, dt, p_loss_drive_w, out.drive_heat_w);
         out
     }
@@ -340,13 +355,14 @@ impl CabinModel {
             s.t_drive = t_amb;
             return;
         }
-        s.t_drive = node_step(
+        s.t_drive = node_step_at(
             s.t_drive,
             t_amb,
             p_loss - drawn,
             self.g_drive,
             self.c_drive,
             dt,
+            self.decay_1s[2],
         );
     }
 }
@@ -356,9 +372,27 @@ impl CabinModel {
 /// Q/G` (and `T + Q·dt/C` where G = 0).
 #[inline]
 pub fn node_step(t: f64, t_amb: f64, q_w: f64, g_wpk: f64, c_jpk: f64, dt: f64) -> f64 {
+    node_step_at(t, t_amb, q_w, g_wpk, c_jpk, dt, decay(g_wpk, c_jpk, dt))
+}
+
+/// The decay `e^(−dt·G/C)` of [`node_step`].
+#[inline]
+fn decay(g_wpk: f64, c_jpk: f64, dt: f64) -> f64 {
+    (-dt * g_wpk / c_jpk).exp()
+}
+
+/// [`node_step`] with its decay over one second `e_1s` given (used where
+/// `dt` is 1 s; any other step computes its own).
+#[inline]
+fn node_step_at(t: f64, t_amb: f64, q_w: f64, g_wpk: f64, c_jpk: f64, dt: f64, e_1s: f64) -> f64 {
     if g_wpk > 0.0 {
         let t_inf = t_amb + q_w / g_wpk;
-        t_inf + (t - t_inf) * (-dt * g_wpk / c_jpk).exp()
+        let e = if dt == 1.0 {
+            e_1s
+        } else {
+            decay(g_wpk, c_jpk, dt)
+        };
+        t_inf + (t - t_inf) * e
     } else {
         t + q_w * dt / c_jpk
     }
