@@ -9,36 +9,24 @@
 //! charge by the scenario's strategy. The demand is summed in fixed point
 //! per class, location and 15-minute slot and scaled to the stock.
 //!
-//! Modules: [`calendar`] (timeline), [`table`] and [`hourly`] (inputs),
-//! [`mobility`] (survey tables and the day algorithm), [`trace`] (trip
-//! traces), [`charge`] (sessions and slots), [`year`] (a vehicle-year),
-//! [`memo`] (a vehicle's draws and trips, shared by its scenarios),
-//! [`smart`] (valley filling), [`demand`] (sums and figures), [`write`]
-//! (Parquet and JSON), [`partial`] (the shards' intermediate results),
-//! [`shards`] (one shard's chunks on the sweep engine's manifest, resume
-//! and atomic writes) and `reduce` (the shards' parts to the fleet tables
-//! and the summary; `smart` is placed there, over the whole fleet).
+//! Three layers, each depending only on those before it:
+//!
+//! - [`domain`]: the pure pieces (timeline, input tables, the survey's
+//!   trips, traces, sessions and slots, valley filling, demand figures);
+//! - [`year`]: one vehicle-year ([`year::simulate_year`], the memo that
+//!   a vehicle's scenarios share);
+//! - [`pipeline`]: the run (inputs read and checked, one shard's chunks on
+//!   the sweep engine's manifest, resume and atomic writes, the reduce step
+//!   where `smart` is placed over the whole fleet, the tables' store).
+//!
+//! [`spec`] is the charging spec all three read.
 
-pub mod calendar;
-pub mod charge;
-pub mod demand;
-pub mod hourly;
-pub mod memo;
-pub mod mobility;
-pub mod partial;
-mod reduce;
-mod run;
-pub mod shards;
-pub mod smart;
+pub mod domain;
+pub mod pipeline;
 pub mod spec;
-pub mod table;
-pub mod trace;
-pub mod write;
 pub mod year;
 
-pub use reduce::check_shards;
-pub use run::{run, Options, Progress, Report, ScenarioSummary};
-pub use shards::ShardReport;
+pub use pipeline::{check_shards, run, Options, Progress, Report, ScenarioSummary, ShardReport};
 
 use std::path::PathBuf;
 

@@ -2,7 +2,7 @@
 //! user groups, stations, the signal and the scenario axes, validated
 //! before anything runs. Pure (text in; file names resolved by the caller).
 
-use super::mobility::UserGroup;
+use super::domain::mobility::UserGroup;
 use super::ChargingError;
 use crate::sim::{HeatingStrategy, Variant};
 use serde::Deserialize;

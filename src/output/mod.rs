@@ -33,6 +33,7 @@ pub mod fault;
 mod manifest;
 mod partition;
 mod props;
+pub mod table;
 mod totals;
 mod tsfile;
 mod verify;

@@ -4,7 +4,7 @@
 
 use super::calendar::{parse_utc, Timeline, HOUR_S};
 use super::table::Table;
-use super::ChargingError;
+use crate::charging::ChargingError;
 
 /// Values at whole hours from `t0` on, one hour apart, without gaps.
 #[derive(Debug, Clone, PartialEq)]

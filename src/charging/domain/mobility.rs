@@ -5,7 +5,7 @@
 
 use super::calendar::{DayType, DAY_START_H, HOUR_S};
 use super::table::Table;
-use super::ChargingError;
+use crate::charging::ChargingError;
 use crate::rng::Xoshiro256;
 
 /// Where a vehicle stands between trips.
@@ -162,19 +162,19 @@ pub struct MobilityTables {
 pub const BUILTIN: [(&str, &str); 4] = [
     (
         "mid_trips_per_day.csv",
-        include_str!("../../data/mobility/mid_trips_per_day.csv"),
+        include_str!("../../../data/mobility/mid_trips_per_day.csv"),
     ),
     (
         "mid_departure_destination_free.csv",
-        include_str!("../../data/mobility/mid_departure_destination_free.csv"),
+        include_str!("../../../data/mobility/mid_departure_destination_free.csv"),
     ),
     (
         "mid_departure_destination_worker.csv",
-        include_str!("../../data/mobility/mid_departure_destination_worker.csv"),
+        include_str!("../../../data/mobility/mid_departure_destination_worker.csv"),
     ),
     (
         "mid_distance_duration.csv",
-        include_str!("../../data/mobility/mid_distance_duration.csv"),
+        include_str!("../../../data/mobility/mid_distance_duration.csv"),
     ),
 ];
 

@@ -7,45 +7,68 @@
 //! bound on what smart charging achieves). Pure.
 
 use super::calendar::SLOT_S;
+use super::charge::Location;
 use super::charge::{SlotPiece, NWH_PER_KWH, PPB};
-use super::year::FlexStay;
+
+/// A home/work/depot stay whose energy `smart` places later (§15.4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlexStay {
+    /// Plug-in, `t`.
+    pub t_in: f64,
+    /// Plug-out, `t`.
+    pub t_out: f64,
+    /// Wall energy to place, kWh.
+    pub wall_kwh: f64,
+    /// Wall power limit, kW.
+    pub kw: f64,
+    /// Location.
+    pub location: Location,
+    /// Day index of the plug-in (the placement round).
+    pub day: u32,
+}
 
 /// MW per kWh delivered in one 15-minute slot, per represented vehicle.
 const MW_PER_SLOT_KWH: f64 = 4.0 / 1000.0;
 
-/// A stay to place, with its vehicle.
+/// A stay to place, with its vehicle's position in the run (which result
+/// it belongs to; its seeded order and weight are the vehicle's, looked
+/// up, not held per stay).
 #[derive(Debug, Clone, Copy)]
 pub struct ToPlace {
-    /// The seeded order of its vehicle (smaller first within a day).
-    pub order: u64,
-    /// The vehicle's position in the run (which result it belongs to).
-    pub vehicle: usize,
-    /// Vehicles of the stock it stands for.
-    pub represents: f64,
+    /// The vehicle's position in the run.
+    pub vehicle: u32,
     /// The stay.
     pub stay: FlexStay,
 }
 
 /// Places every stay; `level` (MW per slot: the signal plus the fleet's
-/// inflexible demand) is raised by what is placed. Each piece is handed to
-/// `sink` with its vehicle ([`ToPlace::vehicle`]), in placement order.
+/// inflexible demand) is raised by what is placed. Vehicle `v` places in
+/// its seeded order `order[v]` (smaller first within a day) and stands for
+/// `represents[v]` vehicles of the stock. Each piece is handed to `sink`
+/// with its vehicle ([`ToPlace::vehicle`]), in placement order.
 pub fn place_all(
     mut stays: Vec<ToPlace>,
+    order: &[u64],
+    represents: &[f64],
     level: &mut [f64],
     mut sink: impl FnMut(usize, SlotPiece),
 ) {
-    stays.sort_by(|a, b| {
-        (a.stay.day, a.order, a.vehicle)
-            .cmp(&(b.stay.day, b.order, b.vehicle))
+    // A vehicle's stays start at distinct times, so no two keys are equal
+    // and the unstable sort (no buffer) gives the one order.
+    stays.sort_unstable_by(|a, b| {
+        let (va, vb) = (a.vehicle as usize, b.vehicle as usize);
+        (a.stay.day, order[va], a.vehicle)
+            .cmp(&(b.stay.day, order[vb], b.vehicle))
             .then(a.stay.t_in.total_cmp(&b.stay.t_in))
     });
     let mut caps = Vec::new();
     let mut out = Vec::new();
     for p in &stays {
+        let v = p.vehicle as usize;
         out.clear();
-        place_one(p, level, &mut caps, &mut out);
+        place_one(&p.stay, represents[v], level, &mut caps, &mut out);
         for &x in &out {
-            sink(p.vehicle, x);
+            sink(v, x);
         }
     }
 }
@@ -53,13 +76,13 @@ pub fn place_all(
 /// Valley filling of one stay: the level λ with
 /// Σ clamp((λ − L_s)/c, 0, cap_s) = E, c = MW per kWh of this vehicle.
 fn place_one(
-    p: &ToPlace,
+    s: &FlexStay,
+    represents: f64,
     level: &mut [f64],
     caps: &mut Vec<(usize, f64)>,
     out: &mut Vec<SlotPiece>,
 ) {
-    let s = &p.stay;
-    let c = MW_PER_SLOT_KWH * p.represents;
+    let c = MW_PER_SLOT_KWH * represents;
     caps.clear();
     let first = (s.t_in / SLOT_S).floor() as usize;
     let mut slot = first;
@@ -121,7 +144,6 @@ fn water_level(caps: &[(usize, f64)], level: &[f64], c: f64, e: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::charging::charge::Location;
 
     fn stay(t_in: f64, t_out: f64, kwh: f64, kw: f64) -> FlexStay {
         FlexStay {
@@ -140,13 +162,11 @@ mod tests {
         // 1000 (c = 4 MW per kWh); 2 kWh at 11 kW (2.75 kWh per slot).
         let mut level = vec![10.0, 4.0, 6.0, 10.0];
         let p = ToPlace {
-            order: 0,
             vehicle: 0,
-            represents: 1000.0,
             stay: stay(0.0, 3600.0, 2.0, 11.0),
         };
         let mut out = Vec::new();
-        place_all(vec![p], &mut level, |v, x| {
+        place_all(vec![p], &[0], &[1000.0], &mut level, |v, x| {
             assert_eq!(v, 0);
             out.push(x)
         });
@@ -161,13 +181,11 @@ mod tests {
     fn station_power_caps_each_slot() {
         let mut level = vec![0.0, 100.0];
         let p = ToPlace {
-            order: 0,
             vehicle: 0,
-            represents: 1.0,
             stay: stay(0.0, 1800.0, 3.0, 4.0),
         };
         let mut out = Vec::new();
-        place_all(vec![p], &mut level, |v, x| {
+        place_all(vec![p], &[0], &[1.0], &mut level, |v, x| {
             assert_eq!(v, 0);
             out.push(x)
         });

@@ -2,7 +2,7 @@
 //! tables, weather year, signal): a header of column names and rows of
 //! fields, every error as `file:line: field: …`. Pure (text in).
 
-use super::ChargingError;
+use crate::charging::ChargingError;
 
 /// A parsed table: the header and the data rows with their 1-based lines.
 #[derive(Debug, Clone)]

@@ -1,31 +1,23 @@
-//! A charging run: reads and checks every input before anything is
-//! simulated, samples the vehicles, simulates this shard's vehicle-years
-//! chunk by chunk on a rayon pool ([`super::shards`]: the sweep engine's
-//! manifest, resume and atomic writes), and, unsharded or with `--merge`,
-//! reduces every shard's parts to the fleet tables and the summary
-//! ([`super::reduce`], where `smart` charging is placed).
+//! The checked inputs of a charging run: the spec, its scenarios, the
+//! weather year, the mobility tables, the signal, the class-years with
+//! their vehicles and stock, all read and checked before a vehicle is
+//! simulated (bad input: exit 2 with file, line and field); `k_class`
+//! (§15.3) and the seeded order of `smart`.
 
-use super::calendar::{Timeline, SLOT_S};
-use super::demand::DemandSummary;
-use super::hourly::{Column, Hourly};
-use super::mobility::{MobilityTables, UserGroup, BUILTIN};
-use super::reduce::{check_shards, reduce};
-use super::shards::{run_shard, ShardReport};
-use super::spec::{line_of, parse_group, ChargingSpec, FleetFile, Scenario, Strategy};
-use super::trace::Traces;
-use super::write;
-use super::year::{unscaled_km, ClassYear, World};
-use super::ChargingError;
+use crate::charging::domain::calendar::{Timeline, SLOT_S};
+use crate::charging::domain::hourly::{Column, Hourly};
+use crate::charging::domain::mobility::{MobilityTables, UserGroup, BUILTIN};
+use crate::charging::domain::trace::Traces;
+use crate::charging::spec::{line_of, parse_group, ChargingSpec, FleetFile, Scenario, Strategy};
+use crate::charging::year::{unscaled_km, ClassYear, World};
+use crate::charging::ChargingError;
 use crate::climate::Climate;
-use crate::fleet::SeasonEnergy;
-use crate::output::spec_hash;
 use crate::rng::StableHasher;
 use crate::run::StopFlag;
 use crate::sim::config::{vehicle_from_table, vehicle_toml, TripConfig};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::Instant;
 
 /// `k_class` outside this range earns a warning (§15.3).
 const K_RANGE: (f64, f64) = (0.6, 1.6);
@@ -81,49 +73,6 @@ impl Default for Options {
     }
 }
 
-/// A scenario's axis values and the summaries of each class and the fleet.
-pub type ScenarioSummary = (Vec<(String, String)>, Vec<DemandSummary>);
-
-/// What a run did.
-#[derive(Debug, Clone)]
-pub struct Report {
-    /// The output folder.
-    pub root: PathBuf,
-    /// Vehicle-years of the whole run (vehicles × scenarios).
-    pub vehicle_years: u64,
-    /// This shard's simulation: its vehicle-years, those simulated now
-    /// and the chunks repaired on resume (`None` for `--merge`).
-    pub shard: Option<ShardReport>,
-    /// Wall-clock seconds of this invocation.
-    pub seconds: f64,
-    /// Per scenario: its axis values and the summaries of each class and
-    /// the fleet (empty for a shard of several: `--merge` reduces them).
-    pub scenarios: Vec<ScenarioSummary>,
-    /// Warnings (e.g. `k_class` out of range).
-    pub warnings: Vec<String>,
-    /// `k_class` of each class.
-    pub k_class: Vec<(String, f64)>,
-    /// The season-based projection's grid energy of each class and the
-    /// fleet (`evsweep fleet`'s computation over the same fleet file,
-    /// its cells simulated under this run's model variant).
-    pub season_based: Option<Vec<SeasonEnergy>>,
-    /// The model variant of the run (and of the season-based cells).
-    pub variant: crate::sim::Variant,
-}
-
-/// The season-based grid energy of the run's classes (§15.5): the fleet
-/// file projected as `evsweep fleet` projects it, its cells simulated
-/// through the library under the run's model variant, so that the ratio
-/// compares the methods (behaviour in a weather year against seasons and
-/// fixed cycles), not two vehicle models.
-fn season_based(inp: &Inputs) -> Result<Vec<SeasonEnergy>, String> {
-    let name = inp.fleet_path.display().to_string();
-    let fleet = crate::fleet::parse_fleet(&inp.fleet_text, &name).map_err(|e| e.to_string())?;
-    let dir = inp.fleet_path.parent().unwrap_or(Path::new("."));
-    crate::fleet::season_grid_energy(&fleet, &inp.spec.classes, inp.spec.variant, dir)
-        .map_err(|e| e.to_string())
-}
-
 fn read(path: &Path) -> Result<String, ChargingError> {
     std::fs::read_to_string(path).map_err(|source| ChargingError::Read {
         path: path.to_path_buf(),
@@ -132,7 +81,7 @@ fn read(path: &Path) -> Result<String, ChargingError> {
 }
 
 /// The checked inputs of a run.
-pub(super) struct Inputs {
+pub(crate) struct Inputs {
     pub spec: ChargingSpec,
     /// The spec's text, with the `--vehicles-per-class` override: the
     /// manifests tell runs apart by its hash.
@@ -148,71 +97,16 @@ pub(super) struct Inputs {
     pub fleet_text: String,
 }
 
-/// Runs the spec at `spec_path`: shard `opts.shard` of it and, when that
-/// is the whole run, the reduce step; with `opts.merge` only the reduce
-/// step over the complete shards in the output folder.
-pub fn run(spec_path: &Path, opts: &Options) -> Result<Report, ChargingError> {
-    let inputs = prepare(spec_path, opts)?;
-    let root = opts.out.join("charging").join(&inputs.spec.name);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| ChargingError::Model {
-            class: "-".into(),
-            message: format!("thread pool: {e}"),
-        })?;
-    let started = Instant::now();
-    let (k_class, warnings) = pool.install(|| scale_factors(&inputs));
-    let shard = if opts.merge {
-        check_shards(&root, &spec_hash(&inputs.spec_text))?;
-        None
-    } else {
-        if !opts.resume && crate::run::shard::manifest_names(&root)?.is_empty() {
-            // An output of a build before runs had manifests.
-            write::clear(&root)?;
-        }
-        Some(pool.install(|| run_shard(&inputs, &k_class, opts, &root))?)
-    };
-    let mut warnings = warnings;
-    let mut season = None;
-    let scenarios = if opts.merge || opts.shard.1 == 1 {
-        let mut s = pool.install(|| reduce(&inputs, &root))?;
-        match pool.install(|| season_based(&inputs)) {
-            Ok(e) => {
-                for (_, classes) in &mut s {
-                    for c in classes.iter_mut() {
-                        if let Some(x) = e.iter().find(|x| x.class == c.class) {
-                            c.set_season_based(x.grid_twh_per_year);
-                        }
-                    }
-                }
-                season = Some(e);
-            }
-            Err(e) => warnings.push(format!("no season-based comparison: {e}")),
-        }
-        s
-    } else {
-        Vec::new()
-    };
-    let k_named: Vec<(String, f64)> = class_names(&inputs)
-        .into_iter()
-        .zip(k_class.iter().copied())
-        .collect();
-    let report = Report {
-        root: root.clone(),
-        vehicle_years: inputs.counts.iter().sum::<u64>() * inputs.scenarios.len() as u64,
-        shard,
-        seconds: started.elapsed().as_secs_f64(),
-        scenarios,
-        warnings,
-        k_class: k_named,
-        season_based: season,
-        variant: inputs.spec.variant,
-    };
-    if !report.scenarios.is_empty() {
-        write::summary_json(&root, &inputs.spec, &report)?;
-    }
-    Ok(report)
+/// The position of the first vehicle of each class-year in the run.
+pub fn offsets(counts: &[u64]) -> Vec<u64> {
+    counts
+        .iter()
+        .scan(0, |acc, &c| {
+            let o = *acc;
+            *acc += c;
+            Some(o)
+        })
+        .collect()
 }
 
 /// The classes of the run, in order.
@@ -227,7 +121,7 @@ pub(super) fn class_names(inp: &Inputs) -> Vec<String> {
 }
 
 /// Reads and checks everything before a vehicle is simulated.
-pub(super) fn prepare(spec_path: &Path, opts: &Options) -> Result<Inputs, ChargingError> {
+pub(crate) fn prepare(spec_path: &Path, opts: &Options) -> Result<Inputs, ChargingError> {
     let text = read(spec_path)?;
     let src = spec_path.display().to_string();
     let mut spec = ChargingSpec::parse(&text, &src)?;
@@ -491,7 +385,7 @@ fn check_charge_to(
 /// The signal per 15-minute slot, MW: the hour's value (hourly data).
 fn read_signal(
     dir: &Path,
-    s: &super::spec::SignalSpec,
+    s: &crate::charging::spec::SignalSpec,
     tl: &Timeline,
 ) -> Result<Vec<f64>, ChargingError> {
     let path = dir.join(&s.file);
@@ -600,7 +494,7 @@ fn split(n: u64, years: &[(f64, u64)]) -> Vec<u64> {
 /// trip loop keeps: a trip departs at least 15 min after the previous
 /// arrival, the rest of the day shifting where a scaled trip runs late
 /// (`shifted_minutes`; tested in `year_tests.rs`).
-pub(super) fn scale_factors(inp: &Inputs) -> (Vec<f64>, Vec<String>) {
+pub(crate) fn scale_factors(inp: &Inputs) -> (Vec<f64>, Vec<String>) {
     let names = class_names(inp);
     let mut km = vec![(0.0, 0u64); names.len()];
     for (cy, &n) in inp.class_years.iter().zip(&inp.counts) {
@@ -646,23 +540,24 @@ pub(super) fn smart_order(seed: u64, class: &str, year: f64, index: u64) -> u64 
     h.finish()
 }
 
+/// The worked example's inputs with `n` vehicles per class (for tests).
+#[cfg(test)]
+pub(crate) fn worked_example(n: u64) -> Inputs {
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("charging/germany-2030.toml");
+    let opts = Options {
+        vehicles_per_class: Some(n),
+        ..Options::default()
+    };
+    prepare(&spec, &opts).unwrap()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The worked example's inputs with `n` vehicles per class.
-    fn worked_example(n: u64) -> Inputs {
-        let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("charging/germany-2030.toml");
-        let opts = Options {
-            vehicles_per_class: Some(n),
-            ..Options::default()
-        };
-        prepare(&spec, &opts).unwrap()
-    }
-
     #[test]
     fn the_trip_memo_changes_nothing_and_serves_the_strategies_of_equal_energy() {
-        use crate::charging::memo::VehicleMemo;
+        use crate::charging::year::VehicleMemo;
         use crate::charging::year::{draw_vehicle, simulate_year};
         let inp = worked_example(2);
         let names: Vec<&str> = inp.scenarios.iter().map(|s| s.strategy.name()).collect();
@@ -676,7 +571,7 @@ mod tests {
             let d = draw_vehicle(w, cy, 0);
             // Bit for bit what the year gives without the memo.
             assert_eq!(with, simulate_year(w, cy, &d, sc, 1.3), "{:?}", sc.strategy);
-            misses.push(memo.misses);
+            misses.push(memo.trips.misses);
             years.push(with);
         }
         // `balanced` and `smart` deliver `immediate`'s energy per stay: every
@@ -689,7 +584,11 @@ mod tests {
         assert_eq!(misses[1], misses[0]);
         assert!(misses[2] > misses[1]);
         assert_eq!(misses[3], misses[2]);
-        assert!(memo.hits >= 2 * years[0].totals.trips, "{}", memo.hits);
+        assert!(
+            memo.trips.hits >= 2 * years[0].totals.trips,
+            "{}",
+            memo.trips.hits
+        );
         // Nothing charges before the first departure, which leaves at SoC
         // 0.8 (§15.2): no fleet-wide plug-in at the year's first instant.
         let d = draw_vehicle(w, cy, 0);
@@ -716,7 +615,7 @@ mod tests {
         // A window of the whole day holds every stay: `window` then
         // delivers each stay's energy in `immediate`'s whole nWh, leaves
         // every stay in its battery state, and looks every trip up.
-        use crate::charging::memo::VehicleMemo;
+        use crate::charging::year::VehicleMemo;
         let inp = worked_example(1);
         let (w, cy) = (&inp.world, &inp.class_years[0]);
         let mut all_day = inp.scenarios[2].clone();
@@ -725,9 +624,9 @@ mod tests {
         for i in 0..4 {
             let mut memo = VehicleMemo::default();
             let im = memo.year(w, cy, (i, i), &inp.scenarios[0], 1.3);
-            let simulated = memo.misses;
+            let simulated = memo.trips.misses;
             let wi = memo.year(w, cy, (i, i), &all_day, 1.3);
-            assert_eq!(memo.misses, simulated, "vehicle {i}");
+            assert_eq!(memo.trips.misses, simulated, "vehicle {i}");
             assert_eq!(wi.totals.wall_kwh, im.totals.wall_kwh, "vehicle {i}");
             assert_eq!(wi.totals.end_soc, im.totals.end_soc);
             assert_eq!(wi.totals.window_overrides, 0);

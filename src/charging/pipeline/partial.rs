@@ -19,12 +19,13 @@
 //! the spec's order, then vehicle index), the order the reduce step
 //! follows whatever shard simulated them.
 
-use super::charge::{Location, SlotPiece, LOCATIONS};
-use super::demand::Sums;
-use super::spec::Scenario;
-use super::write::{dir, encode, f64s, u64s, PARTIALS};
-use super::year::FlexStay;
-use super::ChargingError;
+use super::store::{dir, encode, PARTIALS};
+use crate::charging::domain::charge::{Location, SlotPiece, LOCATIONS};
+use crate::charging::domain::demand::Sums;
+use crate::charging::domain::smart::{FlexStay, ToPlace};
+use crate::charging::spec::Scenario;
+use crate::charging::ChargingError;
+use crate::output::table::{f64s, u64s};
 use crate::output::{first_u64, read_part, table_parts, EncodedFile, OutputError};
 use arrow_array::{Array, Float64Array, RecordBatch, StringArray, UInt64Array};
 use std::collections::BTreeMap;
@@ -248,34 +249,34 @@ pub fn for_each_profile(
 }
 
 /// Every vehicle's flexible stays of scenario `sc`, by `v` (`n` vehicles).
-pub fn read_stays(
-    root: &Path,
-    sc: &Scenario,
-    n: usize,
-) -> Result<Vec<Vec<FlexStay>>, ChargingError> {
+pub fn read_stays(root: &Path, sc: &Scenario, n: usize) -> Result<Vec<ToPlace>, ChargingError> {
     let rel = dir(&table("stays"), sc, None);
-    let mut out: Vec<Vec<FlexStay>> = vec![Vec::new(); n];
+    let mut out: Vec<ToPlace> = Vec::new();
     for b in batches(root, &rel)? {
         let b = b?;
         let u = |n| column::<UInt64Array>(&b, n, root, &rel);
         let f = |n| column::<Float64Array>(&b, n, root, &rel);
         let (v, loc, day) = (u("vehicle")?, u("location")?, u("day")?);
         let (t_in, t_out, kwh, kw) = (f("t_in")?, f("t_out")?, f("wall_kwh")?, f("kw")?);
+        out.reserve_exact(b.num_rows());
         for r in 0..b.num_rows() {
             let location = *LOCATIONS
                 .get(loc.value(r) as usize)
                 .ok_or_else(|| bad(root, &rel, format!("row {r}: location out of range")))?;
-            let stay = FlexStay {
-                t_in: t_in.value(r),
-                t_out: t_out.value(r),
-                wall_kwh: kwh.value(r),
-                kw: kw.value(r),
-                location,
-                day: day.value(r) as u32,
-            };
-            out.get_mut(v.value(r) as usize)
-                .ok_or_else(|| bad(root, &rel, format!("row {r}: vehicle out of range")))?
-                .push(stay);
+            let vehicle = Some(v.value(r))
+                .filter(|&x| x < n as u64)
+                .ok_or_else(|| bad(root, &rel, format!("row {r}: vehicle out of range")))?;
+            out.push(ToPlace {
+                vehicle: vehicle as u32,
+                stay: FlexStay {
+                    t_in: t_in.value(r),
+                    t_out: t_out.value(r),
+                    wall_kwh: kwh.value(r),
+                    kw: kw.value(r),
+                    location,
+                    day: day.value(r) as u32,
+                },
+            });
         }
     }
     Ok(out)

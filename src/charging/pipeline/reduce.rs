@@ -16,15 +16,17 @@
 //!   each vehicle's flexible stays, and the placement, vehicles in their
 //!   seeded order in rounds of one day, runs once over all of them.
 
-use super::charge::{Location, SlotPiece, LOCATIONS};
-use super::demand::{summarize, vehicle_kw, ClassDemand, DemandSummary, ProfileStats, Sums};
+use super::inputs::{class_names, offsets, smart_order, Inputs};
 use super::partial::{for_each_profile, read_stays, read_sums, read_vehicles};
-use super::run::{class_names, smart_order, Inputs, ScenarioSummary};
-use super::shards::offsets;
-use super::smart::{place_all, ToPlace};
-use super::spec::{Scenario, Strategy};
-use super::write;
-use super::ChargingError;
+use super::report::ScenarioSummary;
+use super::store;
+use crate::charging::domain::charge::{Location, SlotPiece, LOCATIONS};
+use crate::charging::domain::demand::{
+    summarize, vehicle_kw, ClassDemand, DemandSummary, ProfileStats, Sums,
+};
+use crate::charging::domain::smart::place_all;
+use crate::charging::spec::{Scenario, Strategy};
+use crate::charging::ChargingError;
 use crate::output::{self, Manifest};
 use crate::run::shard::manifest_names;
 use std::path::Path;
@@ -98,7 +100,7 @@ pub fn reduce(inp: &Inputs, root: &Path) -> Result<Vec<ScenarioSummary>, Chargin
         out.push((sc.axis_values.clone(), reduce_scenario(inp, sc, root)?));
     }
     if let Some(s) = &inp.signal {
-        output::write_encoded(root, &write::signal(s, &inp.world.timeline)?)?;
+        output::write_encoded(root, &store::signal(s, &inp.world.timeline)?)?;
     }
     Ok(out)
 }
@@ -175,20 +177,18 @@ fn reduce_scenario(
                 *a += b;
             }
         }
+        // Every stay, flat (48 bytes each); each vehicle's seeded order and
+        // weight once.
         let stays = read_stays(root, sc, total)?;
-        let mut to_place = Vec::new();
-        // Each vehicle's stays are moved, not copied, into the one list.
-        for (v, (&(cyi, i, _), list)) in by_v.iter().zip(stays).enumerate() {
-            let cy = &inp.class_years[cyi];
-            let order = smart_order(w.seed, &cy.class, cy.technology_year, i);
-            to_place.extend(list.into_iter().map(|stay| ToPlace {
-                order,
-                vehicle: v,
-                represents: cy.represents,
-                stay,
-            }));
-        }
-        place_all(to_place, &mut level, |v, p| {
+        let (order, represents): (Vec<u64>, Vec<f64>) = by_v
+            .iter()
+            .map(|&(cyi, i, _)| {
+                let cy = &inp.class_years[cyi];
+                let order = smart_order(w.seed, &cy.class, cy.technology_year, i);
+                (order, cy.represents)
+            })
+            .unzip();
+        place_all(stays, &order, &represents, &mut level, |v, p| {
             sums[by_v[v].0].add(std::slice::from_ref(&p));
             extra[v].push((p.slot, p.loc, p.nwh));
         });
@@ -230,7 +230,7 @@ fn reduce_scenario(
             .collect();
         let d = ClassDemand::from_sums(&years, slots);
         let total = d.total();
-        files.extend(write::demand(sc, name, &d, &w.timeline)?);
+        files.extend(store::demand(sc, name, &d, &w.timeline)?);
         summaries.push(summarize(
             name,
             &d.mw,

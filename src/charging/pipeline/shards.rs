@@ -16,15 +16,17 @@
 //! and the run-wide `k_class`, which every shard computes over all
 //! vehicles), so a part's bytes do not depend on threads or shards.
 
-use super::memo::VehicleMemo;
+use super::inputs::{offsets, Inputs, Options};
 use super::partial::{encode_chunk, ChunkPartials};
-use super::run::{Inputs, Options};
-use super::spec::{Scenario, Strategy};
-use super::write::{self, VehicleRow, SHARD_TABLES};
-use super::ChargingError;
+use super::report::ShardReport;
+use super::store::{self, VehicleRow, SHARD_TABLES};
+use crate::charging::domain::demand::Sums;
+use crate::charging::spec::{Scenario, Strategy};
+use crate::charging::year::VehicleMemo;
+use crate::charging::ChargingError;
 use crate::output::{self, ChunkRecord};
 use crate::run::shard::close_shard;
-use crate::run::{open_shard, take_root, Repaired, RunOptions, ShardSpec, StopFlag};
+use crate::run::{open_shard, take_root, RunOptions, ShardSpec, StopFlag};
 use rayon::prelude::*;
 use std::path::Path;
 use std::time::Instant;
@@ -32,29 +34,6 @@ use std::time::Instant;
 /// Vehicles per chunk: a chunk's year results (pieces, sessions) are held
 /// until its files are written, some 0.5 MB per vehicle-year.
 pub const CHUNK: u64 = 128;
-
-/// What a shard did.
-#[derive(Debug, Clone)]
-pub struct ShardReport {
-    /// Vehicle-years of the shard (all scenarios).
-    pub cells: u64,
-    /// Of those, simulated in this invocation (resumed chunks excluded).
-    pub simulated: u64,
-    /// Done chunks `--resume` found damaged and ran again.
-    pub repaired: Vec<Repaired>,
-}
-
-/// The position of the first vehicle of each class-year in the run.
-pub fn offsets(counts: &[u64]) -> Vec<u64> {
-    counts
-        .iter()
-        .scan(0, |acc, &c| {
-            let o = *acc;
-            *acc += c;
-            Some(o)
-        })
-        .collect()
-}
 
 /// Class-year index and vehicle index of vehicle `v`.
 fn locate(offsets: &[u64], counts: &[u64], v: u64) -> (usize, u64) {
@@ -120,7 +99,7 @@ pub(super) fn run_shard(
     if !opts.resume {
         // A shard started afresh makes the reduce step's output stale: it
         // goes, so that no summary describes parts that are being rewritten.
-        write::clear_reduced(root)?;
+        store::clear_reduced(root)?;
     }
     let stop = || opts.stop.and_then(StopFlag::requested);
 
@@ -255,9 +234,9 @@ fn simulate_chunk(
             VehicleRow::new(*v, cy, d, r, k_class[cy.class_index])
         })
         .collect();
-    let mut files = vec![write::vehicles(sc, &rows, &file)?];
+    let mut files = vec![store::vehicles(sc, &rows, &file)?];
     // Sessions per class (a class's class-years are consecutive in `v`).
-    type ClassSessions<'a> = (&'a str, Vec<write::VehicleSessions<'a>>);
+    type ClassSessions<'a> = (&'a str, Vec<store::VehicleSessions<'a>>);
     let mut by_class: Vec<ClassSessions> = Vec::new();
     for (v, cyi, i, _, r) in &results {
         let cy = &inp.class_years[*cyi];
@@ -269,13 +248,13 @@ fn simulate_chunk(
         }
     }
     for (class, list) in &by_class {
-        files.extend(write::sessions(sc, class, list, &file, &w.timeline)?);
+        files.extend(store::sessions(sc, class, list, &file, &w.timeline)?);
     }
     let slots = w.timeline.slots();
-    let mut sums: Vec<(usize, super::demand::Sums)> = Vec::new();
+    let mut sums: Vec<(usize, Sums)> = Vec::new();
     for (_, cyi, _, _, r) in &results {
         if sums.last().is_none_or(|(c, _)| c != cyi) {
-            sums.push((*cyi, super::demand::Sums::new(slots)));
+            sums.push((*cyi, Sums::new(slots)));
         }
         if let Some(last) = sums.last_mut() {
             last.1.add(&r.pieces);

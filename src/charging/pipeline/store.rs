@@ -7,24 +7,20 @@
 //! `summary.json`. Partitions: `strategy=…` and the other scenario axes,
 //! then `class=…`.
 
-use super::calendar::{Timeline, SLOT_S};
-use super::charge::LOCATIONS;
-use super::demand::ClassDemand;
-use super::run::Report;
-use super::spec::{ChargingSpec, Scenario};
-use super::year::{ClassYear, Draws, Session, YearResult};
-use super::ChargingError;
-use crate::output::{
-    encode_parquet, partition_path, writer_properties, Compression, EncodedFile, OutputError,
+use super::report::Report;
+use crate::charging::domain::calendar::{days_from_civil, Timeline, SLOT_S};
+use crate::charging::domain::charge::LOCATIONS;
+use crate::charging::domain::demand::ClassDemand;
+use crate::charging::spec::{ChargingSpec, Scenario};
+use crate::charging::year::{ClassYear, Draws, Session, YearResult, YearTotals};
+use crate::charging::ChargingError;
+use crate::output::table::{
+    bools, encode_columns, f64s, i64s, local_seconds as local, strs, u64s, utc_seconds as utc,
+    Column,
 };
+use crate::output::{partition_path, EncodedFile, OutputError};
 use crate::sweep::ParamValue;
-use arrow_array::{
-    ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray,
-    TimestampMillisecondArray, UInt64Array,
-};
-use arrow_schema::{Field, Schema};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 /// The four tables of a run.
 pub const TABLES: [&str; 6] = [
@@ -99,56 +95,13 @@ pub fn dir(table: &str, sc: &Scenario, class: Option<&str>) -> PathBuf {
     Path::new(table).join(partition_path(&refs))
 }
 
-/// A column of f64.
-pub fn f64s(v: impl IntoIterator<Item = f64>) -> ArrayRef {
-    Arc::new(Float64Array::from_iter_values(v))
-}
-/// A column of u64.
-pub fn u64s(v: impl IntoIterator<Item = u64>) -> ArrayRef {
-    Arc::new(UInt64Array::from_iter_values(v))
-}
-/// A column of i64.
-fn i64s(v: impl IntoIterator<Item = i64>) -> ArrayRef {
-    Arc::new(Int64Array::from_iter_values(v))
-}
-fn strs<'a>(v: impl IntoIterator<Item = &'a str>) -> ArrayRef {
-    Arc::new(StringArray::from_iter_values(v))
-}
-/// UTC instants (Unix seconds) as a millisecond timestamp column: Parquet
-/// has no second unit, and its TIMESTAMP_MILLIS is what DuckDB and Polars
-/// read as a timestamp.
-fn utc(v: impl IntoIterator<Item = i64>) -> ArrayRef {
-    Arc::new(
-        TimestampMillisecondArray::from_iter_values(v.into_iter().map(|s| s * 1000))
-            .with_timezone("UTC"),
-    )
-}
-/// Local clock times (seconds of a naive local epoch) likewise, without a zone.
-fn local(v: impl IntoIterator<Item = i64>) -> ArrayRef {
-    Arc::new(TimestampMillisecondArray::from_iter_values(
-        v.into_iter().map(|s| s * 1000),
-    ))
-}
-
 /// Encodes the columns `fields` as the Parquet file `<dir>/<file>` (relative).
 pub fn encode(
     dir: &Path,
     file: &str,
-    fields: Vec<(&str, ArrayRef)>,
+    fields: Vec<(&str, Column)>,
 ) -> Result<EncodedFile, ChargingError> {
-    let schema = Arc::new(Schema::new(
-        fields
-            .iter()
-            .map(|(n, a)| Field::new(*n, a.data_type().clone(), false))
-            .collect::<Vec<_>>(),
-    ));
-    let batch = RecordBatch::try_new(schema, fields.into_iter().map(|f| f.1).collect())
-        .map_err(OutputError::from)?;
-    Ok(EncodedFile {
-        path: dir.join(file),
-        rows: batch.num_rows() as u64,
-        data: encode_parquet(&batch, writer_properties(Compression::Zstd))?,
-    })
+    Ok(encode_columns(dir, file, fields)?)
 }
 
 /// One `vehicles/` row.
@@ -166,7 +119,7 @@ pub struct VehicleRow {
     k_class: f64,
     hilly: bool,
     fallback_days: u64,
-    r: super::year::YearTotals,
+    r: YearTotals,
     capacity_kwh: f64,
 }
 
@@ -201,14 +154,11 @@ pub fn vehicles(
 ) -> Result<EncodedFile, ChargingError> {
     let g = |f: fn(&VehicleRow) -> f64| f64s(rows.iter().map(f));
     let loc = |i: usize| f64s(rows.iter().map(move |r| r.r.wall_kwh[i]));
-    let mut fields: Vec<(&str, ArrayRef)> = vec![
+    let mut fields: Vec<(&str, Column)> = vec![
         ("vehicle_id", u64s(rows.iter().map(|r| r.vehicle_id))),
         ("class", strs(rows.iter().map(|r| r.class.as_str()))),
         ("technology_year", g(|r| r.technology_year)),
-        (
-            "vehicle_index",
-            Arc::new(UInt64Array::from_iter_values(rows.iter().map(|r| r.index))),
-        ),
+        ("vehicle_index", u64s(rows.iter().map(|r| r.index))),
         ("user_group", strs(rows.iter().map(|r| r.group))),
         (
             "terrain",
@@ -220,12 +170,7 @@ pub fn vehicles(
         ("depot_charger_kw", g(|r| r.depot_kw)),
         ("k_class", g(|r| r.k_class)),
         ("capacity_kwh", g(|r| r.capacity_kwh)),
-        (
-            "trips",
-            Arc::new(UInt64Array::from_iter_values(
-                rows.iter().map(|r| r.r.trips),
-            )),
-        ),
+        ("trips", u64s(rows.iter().map(|r| r.r.trips))),
         ("km", g(|r| r.r.km)),
         ("driving_kwh", g(|r| r.r.driving_kwh)),
         ("stored_charged_kwh", g(|r| r.r.stored_charged_kwh)),
@@ -246,29 +191,17 @@ pub fn vehicles(
     }
     fields.extend([
         ("precondition_wall_kwh", g(|r| r.r.precondition_wall_kwh)),
-        (
-            "fast_stops",
-            Arc::new(UInt64Array::from_iter_values(
-                rows.iter().map(|r| r.r.fast_stops),
-            )) as ArrayRef,
-        ),
+        ("fast_stops", u64s(rows.iter().map(|r| r.r.fast_stops))),
         ("fast_stop_kwh", g(|r| r.r.fast_kwh)),
         ("fast_stop_minutes", g(|r| r.r.fast_minutes)),
         ("start_soc", g(|r| r.r.start_soc)),
         ("end_soc", g(|r| r.r.end_soc)),
         ("min_soc", g(|r| r.r.min_soc)),
-        (
-            "fallback_days",
-            Arc::new(UInt64Array::from_iter_values(
-                rows.iter().map(|r| r.fallback_days),
-            )),
-        ),
+        ("fallback_days", u64s(rows.iter().map(|r| r.fallback_days))),
         ("shifted_minutes", g(|r| r.r.shifted_minutes)),
         (
             "window_overrides",
-            Arc::new(UInt64Array::from_iter_values(
-                rows.iter().map(|r| r.r.window_overrides),
-            )),
+            u64s(rows.iter().map(|r| r.r.window_overrides)),
         ),
         ("unmet_km", g(|r| r.r.unmet_km)),
         (
@@ -308,7 +241,7 @@ pub fn sessions(
     }
     let t = |f: fn(&Session) -> f64| f64s(rows.iter().map(move |r| f(r.3)));
     let unix = |x: f64| tl.unix_s(x).round() as i64;
-    let fields: Vec<(&str, ArrayRef)> = vec![
+    let fields: Vec<(&str, Column)> = vec![
         ("vehicle_id", u64s(rows.iter().map(|r| r.0))),
         (
             "technology_year",
@@ -343,9 +276,7 @@ pub fn sessions(
         ("precondition_kwh", t(|s| s.precondition_kwh)),
         (
             "window_override",
-            Arc::new(BooleanArray::from_iter(
-                rows.iter().map(|r| Some(r.3.window_override)),
-            )) as ArrayRef,
+            bools(rows.iter().map(|r| r.3.window_override)),
         ),
     ];
     encode(&dir("sessions", sc, Some(class)), file, fields).map(Some)
@@ -353,7 +284,7 @@ pub fn sessions(
 
 /// Unix seconds of 1 January 00:00 as a naive local clock (for local timestamps).
 fn local_epoch(tl: &Timeline) -> i64 {
-    super::calendar::days_from_civil(tl.year, 1, 1) * 86_400
+    days_from_civil(tl.year, 1, 1) * 86_400
 }
 
 /// The two resolutions of the slot tables: `(demand table, signal
@@ -370,7 +301,7 @@ const RESOLUTIONS: [(&str, &str, usize); 2] = [
 fn time_columns(
     tl: &Timeline,
     slots: impl Iterator<Item = usize> + Clone,
-) -> [(&'static str, ArrayRef); 3] {
+) -> [(&'static str, Column); 3] {
     let t = |k: usize| k as f64 * SLOT_S;
     [
         (
@@ -416,7 +347,7 @@ pub fn demand(
             }
         }
         let [mw, plugged, charging] = cols;
-        let mut fields: Vec<(&str, ArrayRef)> = vec![("location", strs(locs))];
+        let mut fields: Vec<(&str, Column)> = vec![("location", strs(locs))];
         // Location-major rows: the year's slots once per location.
         let starts = (0..LOCATIONS.len()).flat_map(|_| (0..n).map(move |k| k * step));
         fields.extend(time_columns(tl, starts));
@@ -441,7 +372,7 @@ pub fn signal(signal: &[f64], tl: &Timeline) -> Result<Vec<EncodedFile>, Chargin
     let mut out = Vec::new();
     for (_, table, step) in RESOLUTIONS {
         let n = tl.slots() / step;
-        let mut fields: Vec<(&str, ArrayRef)> = time_columns(tl, (0..n).map(|k| k * step)).into();
+        let mut fields: Vec<(&str, Column)> = time_columns(tl, (0..n).map(|k| k * step)).into();
         fields.push((
             "signal_mw",
             f64s(

@@ -2,20 +2,13 @@
 //! inputs: the parked pack's relaxation, the SoC window, station power,
 //! energy closure and the annual distance after `k_class`.
 
+use super::sim::{State, StayKw, YearSim};
 use super::*;
-use crate::charging::charge::{LOCATIONS, PPB};
-use crate::charging::run::{prepare, scale_factors, Inputs, Options};
-use std::path::Path;
-
-/// The worked example's inputs with `n` vehicles per class.
-fn inputs(n: u64) -> Inputs {
-    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("charging/germany-2030.toml");
-    let opts = Options {
-        vehicles_per_class: Some(n),
-        ..Options::default()
-    };
-    prepare(&spec, &opts).unwrap()
-}
+use crate::charging::domain::calendar::{DAY_S, SLOT_S};
+use crate::charging::domain::charge::{LOCATIONS, NWH_PER_KWH, PPB};
+use crate::charging::domain::mobility::Place;
+use crate::charging::pipeline::inputs::{scale_factors, worked_example as inputs};
+use crate::charging::spec::Strategy;
 
 #[test]
 fn a_parked_pack_20_k_above_ambient_is_4_46_k_above_after_12_h() {
@@ -27,34 +20,26 @@ fn a_parked_pack_20_k_above_ambient_is_4_46_k_above_after_12_h() {
     let mut v = (*cy.vehicle).clone();
     v.battery.conductance_wpk = 0.0;
     cy.vehicle = Arc::new(v);
-    let mut s = State {
+    // At the workplace without a charger: parked, nothing plugged.
+    let d = draw_vehicle(&w, &cy, 0);
+    let sc = &inp.scenarios[0];
+    let mut cache = NoCache;
+    let mut sim = YearSim::new(&w, &cy, &d, sc, 1.0, &mut cache);
+    sim.s = State {
         soc: 0.5,
         t_batt: 30.0,
         kwh_per_km: 0.2,
     };
-    let mut r = YearResult::default();
-    let kw = StayKw {
+    sim.kw = StayKw {
         home: 0.0,
         work: 0.0,
         depot: 0.0,
         limit: 11.0,
         eta: 0.9,
     };
-    // At the workplace without a charger: parked, nothing plugged.
     let t0 = 40.0 * DAY_S;
-    let plugged = stay(
-        &w,
-        &cy,
-        &inp.scenarios[0],
-        &mut s,
-        &mut r,
-        Place::Workplace,
-        t0,
-        t0 + 12.0 * 3600.0,
-        None,
-        kw,
-        0.0,
-    );
+    let plugged = sim.stay(Place::Workplace, t0, t0 + 12.0 * 3600.0, None, 0.0);
+    let (s, r) = (sim.s, sim.r);
     assert_eq!(plugged, None);
     let expected = 20.0 * (-1.5f64).exp();
     assert!((s.t_batt - 10.0 - expected).abs() < 1e-9, "{}", s.t_batt);

@@ -1,0 +1,20 @@
+//! The charging run's pipeline: its checked inputs ([`inputs`]), one
+//! shard's chunks of vehicle-years ([`shards`], their intermediate results
+//! in [`partial`]), the reduce step to the fleet tables and the summary
+//! ([`reduce`]), the tables' encoding ([`store`]), and the run that ties
+//! them together ([`run`], reporting a [`Report`]). Dependencies go one
+//! way: `run` → `reduce`, `shards` → `partial` → `store` → `report`, and
+//! everything → `inputs`.
+
+pub mod inputs;
+pub mod partial;
+mod reduce;
+mod report;
+mod run;
+pub mod shards;
+pub mod store;
+
+pub use inputs::{Options, Progress};
+pub use reduce::check_shards;
+pub use report::{Report, ScenarioSummary, ShardReport};
+pub use run::run;

@@ -1,0 +1,97 @@
+//! A charging run: reads and checks every input before anything is
+//! simulated ([`super::inputs`]), computes `k_class`, simulates this
+//! shard's vehicle-years chunk by chunk on a rayon pool ([`super::shards`]:
+//! the sweep engine's manifest, resume and atomic writes), and, unsharded
+//! or with `--merge`, reduces every shard's parts to the fleet tables and
+//! the summary ([`super::reduce`], where `smart` charging is placed).
+
+use super::inputs::{class_names, prepare, scale_factors, Inputs, Options};
+use super::reduce::{check_shards, reduce};
+use super::report::Report;
+use super::shards::run_shard;
+use super::store;
+use crate::charging::ChargingError;
+use crate::fleet::SeasonEnergy;
+use crate::output::spec_hash;
+use std::path::Path;
+use std::time::Instant;
+
+/// The season-based grid energy of the run's classes (§15.5): the fleet
+/// file projected as `evsweep fleet` projects it, its cells simulated
+/// through the library under the run's model variant, so that the ratio
+/// compares the methods (behaviour in a weather year against seasons and
+/// fixed cycles), not two vehicle models.
+fn season_based(inp: &Inputs) -> Result<Vec<SeasonEnergy>, String> {
+    let name = inp.fleet_path.display().to_string();
+    let fleet = crate::fleet::parse_fleet(&inp.fleet_text, &name).map_err(|e| e.to_string())?;
+    let dir = inp.fleet_path.parent().unwrap_or(Path::new("."));
+    crate::fleet::season_grid_energy(&fleet, &inp.spec.classes, inp.spec.variant, dir)
+        .map_err(|e| e.to_string())
+}
+
+/// Runs the spec at `spec_path`: shard `opts.shard` of it and, when that
+/// is the whole run, the reduce step; with `opts.merge` only the reduce
+/// step over the complete shards in the output folder.
+pub fn run(spec_path: &Path, opts: &Options) -> Result<Report, ChargingError> {
+    let inputs = prepare(spec_path, opts)?;
+    let root = opts.out.join("charging").join(&inputs.spec.name);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| ChargingError::Model {
+            class: "-".into(),
+            message: format!("thread pool: {e}"),
+        })?;
+    let started = Instant::now();
+    let (k_class, warnings) = pool.install(|| scale_factors(&inputs));
+    let shard = if opts.merge {
+        check_shards(&root, &spec_hash(&inputs.spec_text))?;
+        None
+    } else {
+        if !opts.resume && crate::run::shard::manifest_names(&root)?.is_empty() {
+            // An output of a build before runs had manifests.
+            store::clear(&root)?;
+        }
+        Some(pool.install(|| run_shard(&inputs, &k_class, opts, &root))?)
+    };
+    let mut warnings = warnings;
+    let mut season = None;
+    let scenarios = if opts.merge || opts.shard.1 == 1 {
+        let mut s = pool.install(|| reduce(&inputs, &root))?;
+        match pool.install(|| season_based(&inputs)) {
+            Ok(e) => {
+                for (_, classes) in &mut s {
+                    for c in classes.iter_mut() {
+                        if let Some(x) = e.iter().find(|x| x.class == c.class) {
+                            c.set_season_based(x.grid_twh_per_year);
+                        }
+                    }
+                }
+                season = Some(e);
+            }
+            Err(e) => warnings.push(format!("no season-based comparison: {e}")),
+        }
+        s
+    } else {
+        Vec::new()
+    };
+    let k_named: Vec<(String, f64)> = class_names(&inputs)
+        .into_iter()
+        .zip(k_class.iter().copied())
+        .collect();
+    let report = Report {
+        root: root.clone(),
+        vehicle_years: inputs.counts.iter().sum::<u64>() * inputs.scenarios.len() as u64,
+        shard,
+        seconds: started.elapsed().as_secs_f64(),
+        scenarios,
+        warnings,
+        k_class: k_named,
+        season_based: season,
+        variant: inputs.spec.variant,
+    };
+    if !report.scenarios.is_empty() {
+        store::summary_json(&root, &inputs.spec, &report)?;
+    }
+    Ok(report)
+}
