@@ -36,6 +36,7 @@ mod props;
 #[cfg(feature = "s3")]
 pub mod s3;
 pub mod store;
+pub mod table;
 mod totals;
 mod tsfile;
 mod verify;
