@@ -43,6 +43,17 @@ fn charging(dir: &Path, spec: &Path, out: &str, extra: &[&str], fault: Option<&s
     c.output().expect("binary runs")
 }
 
+/// The binary with exactly `args` in `dir` (no fault, no backtrace).
+fn evsweep_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_evsweep"))
+        .args(args)
+        .current_dir(dir)
+        .env("RUST_BACKTRACE", "0")
+        .env_remove(FAULT_ENV)
+        .output()
+        .expect("binary runs")
+}
+
 fn ok(o: &Output, what: &str) {
     assert!(
         o.status.success(),
@@ -127,10 +138,20 @@ fn two_shards_and_the_merge_equal_the_unsharded_run() {
         &charging(tmp.path(), &s, "two", &["--shard", "1/2"], None),
         "shard 1/2",
     );
-    ok(
-        &charging(tmp.path(), &s, "two", &["--merge"], None),
-        "merge",
+    // The merge reads the shards' own --vehicles-per-class (issue 26):
+    // not repeated here, and still the unsharded run's bytes below.
+    let merge = evsweep_in(
+        tmp.path(),
+        &[
+            "charging",
+            s.to_str().unwrap(),
+            "--out",
+            "two",
+            "--merge",
+            "--quiet",
+        ],
     );
+    ok(&merge, "merge without --vehicles-per-class");
     let (a, b) = (run_dir(tmp.path(), "one"), run_dir(tmp.path(), "two"));
 
     // The reduce step's tables and the summary: byte for byte.
@@ -255,4 +276,50 @@ fn bad_shard_arguments_exit_2() {
         .join("germany-2030")
         .join("vehicles")
         .exists());
+}
+
+/// A peak whose standard error exceeds it is warned of, once per scenario
+/// and class where the summary says so (5 vehicles per class: the cars'
+/// peak ± more than itself), on stderr and in `summary.json`.
+#[test]
+fn a_peak_with_a_larger_standard_error_is_warned_of() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = small_spec(tmp.path());
+    let o = evsweep_in(
+        tmp.path(),
+        &[
+            "charging",
+            s.to_str().unwrap(),
+            "--out",
+            "se",
+            "--vehicles-per-class",
+            "5",
+            "--threads",
+            "2",
+            "--quiet",
+        ],
+    );
+    ok(&o, "5 per class");
+    let err = String::from_utf8_lossy(&o.stderr);
+    let warned = err.lines().filter(|l| l.contains("standard error")).count();
+    let summary: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(run_dir(tmp.path(), "se").join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    let mut wide = 0;
+    for sc in summary["scenarios"].as_array().unwrap() {
+        for c in sc["classes"].as_array().unwrap() {
+            let (se, peak) = (c["peak_se_mw"].as_f64(), c["peak_mw"].as_f64());
+            wide += usize::from(matches!((se, peak), (Some(se), Some(p)) if se > p));
+        }
+    }
+    assert!(wide >= 1, "{summary}");
+    assert_eq!(warned, wide, "{err}");
+    let in_json = summary["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|w| w.as_str().is_some_and(|w| w.contains("standard error")))
+        .count();
+    assert_eq!(in_json, wide);
 }

@@ -32,7 +32,23 @@ fn season_based(inp: &Inputs) -> Result<Vec<SeasonEnergy>, String> {
 /// is the whole run, the reduce step; with `opts.merge` only the reduce
 /// step over the complete shards in the output folder.
 pub fn run(spec_path: &Path, opts: &Options) -> Result<Report, ChargingError> {
-    let inputs = prepare(spec_path, opts)?;
+    let mut inputs = prepare(spec_path, opts)?;
+    let merged;
+    let mut opts = opts;
+    if opts.merge && opts.vehicles_per_class.is_none() {
+        // The merge takes the shards' own sample size (issue 26): their
+        // manifests record `--vehicles-per-class` beside the spec's text.
+        let store = Store::open_path(&opts.out)?
+            .join("charging")
+            .join(&inputs.spec.name);
+        if let Some(n) = shards_vehicles_per_class(&store)? {
+            let mut m = opts.clone();
+            m.vehicles_per_class = Some(n);
+            merged = m;
+            opts = &merged;
+            inputs = prepare(spec_path, opts)?;
+        }
+    }
     // An S3 `--out` (`Store::open_path`): the shards write there; the
     // reduce step runs on a local copy, its tables uploaded after.
     let store = Store::open_path(&opts.out)?
@@ -83,6 +99,21 @@ pub fn run(spec_path: &Path, opts: &Options) -> Result<Report, ChargingError> {
     } else {
         Vec::new()
     };
+    // A peak whose standard error exceeds it says nothing (issue 26; 5
+    // vehicles per class: 273 GW ± 437 GW): said per scenario and class.
+    for (key, classes) in &scenarios {
+        for c in classes.iter().filter(|c| c.peak_se_mw > c.peak_mw) {
+            let at: Vec<String> = key.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            warnings.push(format!(
+                "{} {}: the peak's standard error ({:.0} MW) exceeds the peak ({:.0} MW): \
+                 too few vehicles for a peak, raise --vehicles-per-class",
+                at.join(", "),
+                c.class,
+                c.peak_se_mw,
+                c.peak_mw
+            ));
+        }
+    }
     let k_named: Vec<(String, f64)> = class_names(&inputs)
         .into_iter()
         .zip(k_class.iter().copied())
@@ -108,4 +139,29 @@ pub fn run(spec_path: &Path, opts: &Options) -> Result<Report, ChargingError> {
         }
     }
     Ok(report)
+}
+
+/// The `--vehicles-per-class` the shards in `store` ran with, read from
+/// the line `prepare` appends to the spec text their manifests hold;
+/// `None` when no manifest names one (the spec's own count).
+fn shards_vehicles_per_class(store: &Store) -> Result<Option<u64>, ChargingError> {
+    const MARK: &str = "# evsweep charging --vehicles-per-class ";
+    for name in crate::run::shard::manifest_names_in(store)? {
+        let Some(bytes) = store.read(&name)? else {
+            continue;
+        };
+        let Ok(m) = serde_json::from_slice::<serde_json::Value>(&bytes) else {
+            continue;
+        };
+        let text = m.get("spec_text").and_then(|t| t.as_str()).unwrap_or("");
+        if let Some(n) = text
+            .lines()
+            .rev()
+            .find_map(|l| l.strip_prefix(MARK))
+            .and_then(|n| n.trim().parse().ok())
+        {
+            return Ok(Some(n));
+        }
+    }
+    Ok(None)
 }
