@@ -128,8 +128,14 @@ fn paper_sweep_reads_back_with_units_and_partitions() {
             .clone();
         steps += s.values().iter().sum::<u64>();
         let st = b.schema().index_of("cell_status").unwrap();
+        // Every row names the model it was computed with (the spec's
+        // variant, the presets' component set).
+        let mv = b.schema().index_of("model_variant").unwrap();
+        let cs = b.schema().index_of("component_set").unwrap();
         for i in 0..b.num_rows() {
             assert_eq!(cell_text(b.column(st).as_ref(), i), "ok");
+            assert_eq!(cell_text(b.column(mv).as_ref(), i), "paper2021");
+            assert_eq!(cell_text(b.column(cs).as_ref(), i), "paper2021");
         }
     }
     let ts: usize = read_table(&sweep, "timeseries")

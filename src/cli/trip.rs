@@ -366,8 +366,6 @@ pub fn run(args: TripArgs) -> Result<(), CliError> {
             /// What the trip was run with (vehicle, cycle, climate,
             /// variant, bench, seed …), as a sweep's `[base]` would give it.
             inputs: &'a TripConfig,
-            /// The vehicle's component set (MODEL.md §14.2, §16.2).
-            component_set: &'static str,
             #[serde(flatten)]
             summary: &'a TripSummary,
             #[serde(skip_serializing_if = "Option::is_none")]
@@ -377,7 +375,6 @@ pub fn run(args: TripArgs) -> Result<(), CliError> {
         }
         let w = WithLosses {
             inputs: &config,
-            component_set: trip.vehicle.component_set.name(),
             summary: &summary,
             bench: bench.then(|| config.bench.name()),
             losses,

@@ -91,7 +91,7 @@ summary_fields! {
     ghg_f64 ghg_ttw_g_per_km, ghg_f64 ghg_wtt_g_per_km, ghg_f64 ghg_wtw_g_per_km,
     ghg_f64 ghg_wtw_g_per_tkm, ghg_f64 grid_kwh_per_100km, ghg_str ghg_preset,
     ghg_str ghg_pathway,
-    str drive, f64 tank_to_wheel_mj_per_km, f64 share_idle,
+    str drive, str model_variant, str component_set, f64 tank_to_wheel_mj_per_km, f64 share_idle,
     fcev h2_kg, fcev h2_kg_uncorrected, fcev h2_kg_per_100km,
     fcev h2_kg_per_100km_uncorrected, fcev h2_kwh_per_100km, fcev fc_energy_kwh,
     fcev fc_mean_efficiency, fcev fc_idle_s, fcevu fc_starts, fcev fc_startup_h2_kg,

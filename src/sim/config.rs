@@ -721,6 +721,7 @@ impl TripConfig {
                 air_density_uses_temperature: false,
                 heating: HeatingStrategy::None,
                 start_soc: self.start_soc.unwrap_or(default_start_soc),
+                variant: self.variant,
                 extensions: Extensions {
                     cabin_climate: b.cabin_climate(),
                     ..Extensions::default()
@@ -750,6 +751,7 @@ impl TripConfig {
                 (false, _, h) => h,
             },
             start_soc: self.start_soc.unwrap_or(default_start_soc),
+            variant: self.variant,
             extensions: if bench {
                 Extensions::default()
             } else {

@@ -119,6 +119,9 @@ pub struct Conditions {
     pub heating: HeatingStrategy,
     /// SoC at departure.
     pub start_soc: f64,
+    /// The model variant the trip was set up with (its extensions may have
+    /// been switched one by one beside it).
+    pub variant: Variant,
     /// Extensions.
     pub extensions: Extensions,
     /// Accessories on (off on the type-approval bench).

@@ -299,6 +299,8 @@ pub(super) fn summarize<D: Summarize>(
     };
     let mut out = TripSummary {
         drive: D::NAME,
+        model_variant: c.variant.name(),
+        component_set: v.component_set.name(),
         tank_to_wheel_mj_per_km: if dist_m > 0.0 {
             acc.carrier * 1e-6 / (dist_m / 1e3)
         } else {

@@ -39,6 +39,11 @@ impl TripStatus {
 pub struct TripSummary {
     /// The drive technology (`bev`, `fcev`, `cng`).
     pub drive: &'static str,
+    /// The model variant the trip ran (`paper2021`, `extended`; its
+    /// extensions as switched are the trip's own columns where swept).
+    pub model_variant: &'static str,
+    /// The vehicle's component set (`paper2021`, `modern2022`, `modern2022b`).
+    pub component_set: &'static str,
     /// Carrier energy tank to wheel per distance, MJ/km (FCEV: with the
     /// charge-balance-corrected hydrogen).
     pub tank_to_wheel_mj_per_km: f64,

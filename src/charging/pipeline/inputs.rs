@@ -327,6 +327,7 @@ pub(crate) fn prepare(spec_path: &Path, opts: &Options) -> Result<Inputs, Chargi
         climate,
         tables,
         traces,
+        variant: cfg.variant,
         extensions: cfg.extensions(),
         heating: spec.heating,
         charger_efficiency,

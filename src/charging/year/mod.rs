@@ -67,6 +67,8 @@ pub struct World {
     pub tables: MobilityTables,
     /// Trip traces.
     pub traces: Traces,
+    /// The model variant of the trips.
+    pub variant: crate::sim::Variant,
     /// Extensions of the model variant.
     pub extensions: Extensions,
     /// Heating strategy of the trips.

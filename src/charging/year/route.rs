@@ -118,6 +118,7 @@ pub(super) fn conditions(
         air_density_uses_temperature: false,
         heating,
         start_soc: soc,
+        variant: w.variant,
         extensions: w.extensions,
         accessories_on: true,
         warm_tires: false,
