@@ -778,33 +778,21 @@ fn manifest_round_trip() {
     assert_eq!(shard["chunks_done"].as_object().unwrap().len(), 3);
     assert_eq!(shard["started_at"], "2021-03-28T01:00:00Z");
 
-    // A newer layout is refused by name; garbage is a JSON error naming the file.
-    let mut newer = json.clone();
-    newer["schema_version"] = serde_json::json!(SCHEMA_VERSION + 1);
-    std::fs::write(
-        root.join(MANIFEST_FILE),
-        serde_json::to_vec(&newer).unwrap(),
-    )
-    .unwrap();
-    assert!(matches!(
-        Manifest::read(&root),
-        Err(OutputError::SchemaVersion { found, .. }) if found == SCHEMA_VERSION + 1
-    ));
-    // And so is the older one whose unnamed variant was paper2021.
-    newer["schema_version"] = serde_json::json!(2);
-    std::fs::write(
-        root.join(MANIFEST_FILE),
-        serde_json::to_vec(&newer).unwrap(),
-    )
-    .unwrap();
-    assert!(matches!(
-        Manifest::read(&root),
-        Err(OutputError::SchemaVersion {
-            found: 2,
-            supported: 3,
-            ..
-        })
-    ));
+    // A newer layout is refused by name, and so is the older one whose
+    // unnamed variant was paper2021; garbage is a JSON error naming the file.
+    for version in [SCHEMA_VERSION + 1, 2] {
+        let mut other = json.clone();
+        other["schema_version"] = serde_json::json!(version);
+        std::fs::write(
+            root.join(MANIFEST_FILE),
+            serde_json::to_vec(&other).unwrap(),
+        )
+        .unwrap();
+        assert!(matches!(
+            Manifest::read(&root),
+            Err(OutputError::SchemaVersion { found, supported: SCHEMA_VERSION, .. }) if found == version
+        ));
+    }
     std::fs::write(root.join(MANIFEST_FILE), b"{ not json").unwrap();
     let e = Manifest::read(&root).unwrap_err();
     assert!(
