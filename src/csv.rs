@@ -42,7 +42,11 @@ pub struct Csv<'a> {
     source_name: &'a str,
     header_line: usize,
     header: Vec<&'a str>,
-    rows: Vec<(usize, Vec<&'a str>)>,
+    /// Every data row's fields, row after row (`header.len()` per row):
+    /// one allocation for the file, not one per row.
+    fields: Vec<&'a str>,
+    /// Each data row's 1-based line.
+    lines: Vec<usize>,
 }
 
 /// One data row of a [`Csv`].
@@ -77,7 +81,6 @@ impl<'a> Csv<'a> {
         columns: Option<&[&str]>,
     ) -> Result<Self, CsvError> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let split = |l: &'a str| l.split(',').map(str::trim).collect::<Vec<_>>();
         let mut lines = text
             .lines()
             .enumerate()
@@ -91,11 +94,12 @@ impl<'a> Csv<'a> {
                 message: "the file is empty".into(),
             });
         };
-        let csv = Self {
+        let mut csv = Self {
             source_name,
             header_line,
-            header: split(header),
-            rows: Vec::new(),
+            header: header.split(',').map(str::trim).collect(),
+            fields: Vec::new(),
+            lines: Vec::new(),
         };
         if let Some(want) = columns.filter(|want| csv.header != *want) {
             return Err(csv.error(
@@ -104,24 +108,28 @@ impl<'a> Csv<'a> {
                 format!("`{header}` is not allowed; expected `{}`", want.join(",")),
             ));
         }
-        let mut rows = Vec::new();
+        let width = csv.header.len();
+        // At most one row per remaining line: sized once.
+        let most = text.bytes().filter(|&b| b == b'\n').count() + 1;
+        csv.fields.reserve(most * width);
+        csv.lines.reserve(most);
         for (line, l) in lines {
-            let fields = split(l);
-            if fields.len() != csv.header.len() {
+            let start = csv.fields.len();
+            csv.fields.extend(l.split(',').map(str::trim));
+            let found = csv.fields.len() - start;
+            if found != width {
                 return Err(csv.error(
                     line,
                     "row",
                     format!(
-                        "{} field(s), the header has {} ({})",
-                        fields.len(),
-                        csv.header.len(),
+                        "{found} field(s), the header has {width} ({})",
                         csv.header.join(",")
                     ),
                 ));
             }
-            rows.push((line, fields));
+            csv.lines.push(line);
         }
-        Ok(Self { rows, ..csv })
+        Ok(csv)
     }
 
     /// The column names.
@@ -136,30 +144,26 @@ impl<'a> Csv<'a> {
 
     /// The data rows, in file order.
     pub fn rows(&self) -> impl ExactSizeIterator<Item = Row<'_, 'a>> {
-        self.rows.iter().map(move |(line, fields)| Row {
-            csv: self,
-            line: *line,
-            fields,
-        })
+        (0..self.lines.len()).map(move |r| self.row(r))
     }
 
     /// Number of data rows.
     pub fn len(&self) -> usize {
-        self.rows.len()
+        self.lines.len()
     }
 
     /// Whether there are no data rows.
     pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
+        self.lines.is_empty()
     }
 
     /// Row `r` (0-based, in file order).
     pub fn row(&self, r: usize) -> Row<'_, 'a> {
-        let (line, fields) = &self.rows[r];
+        let width = self.header.len();
         Row {
             csv: self,
-            line: *line,
-            fields,
+            line: self.lines[r],
+            fields: &self.fields[r * width..(r + 1) * width],
         }
     }
 
