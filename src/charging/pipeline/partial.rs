@@ -202,7 +202,7 @@ pub fn for_each_profile(
     root: &Path,
     sc: &Scenario,
     n: usize,
-    mut f: impl FnMut(usize, &[(u32, u8, u64)]),
+    mut f: impl FnMut(usize, &[(u32, u8, u64)]) -> Result<(), ChargingError>,
 ) -> Result<(), ChargingError> {
     let rel = dir(&table("profiles"), sc, None);
     let mut parts = Vec::new();
@@ -237,12 +237,12 @@ pub fn for_each_profile(
         }
         let upto = parts.get(i + 1).map_or(n, |p| p.0.min(n));
         while next < upto {
-            f(next, &pending.remove(&next).unwrap_or_default());
+            f(next, &pending.remove(&next).unwrap_or_default())?;
             next += 1;
         }
     }
     while next < n {
-        f(next, &pending.remove(&next).unwrap_or_default());
+        f(next, &pending.remove(&next).unwrap_or_default())?;
         next += 1;
     }
     Ok(())

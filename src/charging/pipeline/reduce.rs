@@ -10,7 +10,8 @@
 //! - the statistics that need each vehicle's profile (coincidence groups
 //!   of consecutive vehicles, the 20 batches) add the profiles in `v`,
 //!   streamed a part at a time (memory does not grow with the fleet but
-//!   for `smart`'s stays and placements);
+//!   for `smart`'s stays; its placed pieces beyond a bound wait in scratch
+//!   files, [`super::placements`]);
 //! - `smart` charging is placed here, against the signal and the whole
 //!   fleet's inflexible demand (MODEL.md §15.4): the shards only record
 //!   each vehicle's flexible stays, and the placement, vehicles in their
@@ -18,6 +19,7 @@
 
 use super::inputs::{class_names, offsets, smart_order, Inputs};
 use super::partial::{for_each_profile, read_stays, read_sums, read_vehicles};
+use super::placements::{self, Placements};
 use super::report::ScenarioSummary;
 use super::store;
 use crate::charging::domain::charge::{Location, SlotPiece, LOCATIONS};
@@ -163,10 +165,10 @@ fn reduce_scenario(
 
     let mut sums: Vec<Sums> = inp.class_years.iter().map(|_| Sums::new(slots)).collect();
     read_sums(root, sc, &mut sums)?;
-    // `smart`'s placed pieces per vehicle, as (slot, location, nWh) (their
-    // sums are added as they are placed): the one thing of the fleet held
-    // here.
-    let mut extra: Vec<Vec<(u32, u8, u64)>> = vec![Vec::new(); total];
+    // `smart`'s placed pieces (their sums are added as they are placed),
+    // read back per vehicle with its profile: at most
+    // `placements::IN_MEMORY` of them held, the rest in scratch runs.
+    let mut placed = Placements::new(placements::IN_MEMORY);
     if sc.strategy == Strategy::Smart {
         // The level: the signal plus the fleet's inflexible demand (every class).
         let signal = inp.signal.as_ref().expect("checked: smart has a signal");
@@ -188,19 +190,29 @@ fn reduce_scenario(
                 (order, cy.represents)
             })
             .unzip();
+        let mut failed = None;
         place_all(stays, &order, &represents, &mut level, |v, p| {
             sums[by_v[v].0].add(std::slice::from_ref(&p));
-            extra[v].push((p.slot, p.loc, p.nwh));
+            if failed.is_none() {
+                failed = placed.push(v as u32, p.slot, p.loc, p.nwh).err();
+            }
         });
+        if let Some(e) = failed {
+            return Err(e.into());
+        }
     }
+    placed.finish();
     let mut stats: Vec<ProfileStats> = classes.iter().map(|_| ProfileStats::new(slots)).collect();
     let (mut kw, mut own, mut all) = (Vec::new(), Vec::new(), Vec::new());
+    let mut e = Vec::new();
     // Each vehicle's profile in `v` order, a part at a time.
     for_each_profile(root, sc, total, |v, profile| {
-        let ((cyi, _, (own_loc, own_kw)), e) = (by_v[v], &extra[v]);
+        let (cyi, _, (own_loc, own_kw)) = by_v[v];
         let cy = &inp.class_years[cyi];
+        e.clear();
+        placed.take(v as u32, &mut e)?;
         all.clear();
-        all.extend(profile.iter().chain(e).map(|&(slot, loc, nwh)| SlotPiece {
+        all.extend(profile.iter().chain(&e).map(|&(slot, loc, nwh)| SlotPiece {
             slot,
             loc,
             nwh,
@@ -213,6 +225,7 @@ fn reduce_scenario(
         vehicle_kw(&all, None, &mut kw);
         vehicle_kw(&all, Some(own_loc), &mut own);
         stats[cy.class_index].add(&kw, &own, own_kw, cy.represents);
+        Ok(())
     })?;
 
     // Demand per class, and the fleet.
