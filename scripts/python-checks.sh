@@ -27,11 +27,14 @@ fi
 py="$venv/bin/python"
 
 # The Python package (pyproject.toml): the abi3 wheel built from this clone
-# with maturin (release; the Rust side in $CARGO_TARGET_DIR like the rest),
-# installed into the venv over any earlier build.
+# with maturin, installed into the venv over any earlier build. In the dev
+# profile, into $CARGO_TARGET_DIR like the rest: crates/evsweep-py is a
+# member of the root workspace, so the wheel links the core and the
+# dependencies `cargo test --workspace` compiled (test-all.sh) instead of
+# compiling them again in release (`pip install .` builds a release wheel).
 echo "== maturin build: the evsweep wheel into $venv"
 wheels="$(mktemp -d)"
-"$venv/bin/maturin" build --release --locked --quiet --out "$wheels"
+"$venv/bin/maturin" build --profile dev --locked --quiet --out "$wheels"
 "$py" -m pip install --quiet --force-reinstall --no-deps "$wheels"/evsweep-*.whl
 rm -rf "$wheels"
 

@@ -10,23 +10,25 @@ export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/evsweep/target}"
 
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
-# The Python bindings are a workspace of their own (crates/evsweep-py): their
-# own fmt and clippy lines, so that the root's never compile PyO3.
-cargo fmt --manifest-path crates/evsweep-py/Cargo.toml -- --check
-# The whole workspace: the core and the fleet projection (crates/evsweep-fleet),
-# without and with the `s3` feature (the object-store output, off by default).
+# The whole workspace: the core, the fleet projection (crates/evsweep-fleet)
+# and the Python bindings (crates/evsweep-py), without and with the `s3`
+# feature (the object-store output, off by default). With the bindings in
+# every line, the shared dependencies have one set of features (arrow's
+# `ffi` included) and compile once; `cargo build` alone (the README's first
+# command) builds the default member, the core, without PyO3 or `ffi`.
 echo "== cargo clippy"
 cargo clippy --workspace --all-targets -- -D warnings
 echo "== cargo clippy --features s3"
 cargo clippy --workspace --all-targets --features evsweep/s3 -- -D warnings
-echo "== cargo clippy (crates/evsweep-py)"
-cargo clippy --manifest-path crates/evsweep-py/Cargo.toml --all-targets --locked -- -D warnings
 # Builds both binaries side by side in $CARGO_TARGET_DIR/debug (the
 # integration tests run them), where `evsweep fleet` (the fleet CLI tests,
 # the reference outputs, the fleet notebook) finds evsweep-fleet. No separate
 # `cargo build`: without the dev-dependencies it resolves other features
 # and would compile the dependencies (Polars) a second time. With `s3`, so
-# that the binaries the S3 checks run can write to an object store.
+# that the binaries the S3 checks run can write to an object store. The
+# bindings' library has no Rust tests (`test = false`: an extension module
+# needs libpython to link a test binary); python-checks.sh builds their
+# wheel from the same dev-profile artefacts.
 echo "== cargo test --features s3"
 cargo test --workspace --all-targets --features evsweep/s3
 echo "== Python: reference outputs, readers, notebooks"
