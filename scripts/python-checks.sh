@@ -28,13 +28,24 @@ py="$venv/bin/python"
 
 # The Python package (pyproject.toml): the abi3 wheel built from this clone
 # with maturin, installed into the venv over any earlier build. In the dev
-# profile, into $CARGO_TARGET_DIR like the rest: crates/evsweep-py is a
-# member of the root workspace, so the wheel links the core and the
-# dependencies `cargo test --workspace` compiled (test-all.sh) instead of
-# compiling them again in release (`pip install .` builds a release wheel).
+# profile, into $CARGO_TARGET_DIR like the rest, with the features of
+# `cargo test --workspace --all-targets --features evsweep/s3` (test-all.sh;
+# crates/evsweep-py/Cargo.toml, `test-command`): the wheel links the core
+# and the dependencies that build compiled instead of compiling them again
+# (`pip install .` builds a release wheel of its own). What it compiled is
+# counted; the core among it means the features have drifted apart.
 echo "== maturin build: the evsweep wheel into $venv"
 wheels="$(mktemp -d)"
-"$venv/bin/maturin" build --profile dev --locked --quiet --out "$wheels"
+log="$wheels/build.log"
+if ! "$venv/bin/maturin" build --profile dev --features test-command --locked --out "$wheels" >"$log" 2>&1; then
+    cat "$log"
+    exit 1
+fi
+compiled="$(grep -c '^ *Compiling ' "$log" || true)"
+echo "   $compiled crates compiled: $(grep '^ *Compiling ' "$log" | awk '{print $2}' | tr '\n' ' ')"
+if grep -q '^ *Compiling evsweep v' "$log"; then
+    echo "   note: the wheel's build compiled the core again (its features differ from the test build's; see crates/evsweep-py/Cargo.toml)"
+fi
 "$py" -m pip install --quiet --force-reinstall --no-deps "$wheels"/evsweep-*.whl
 rm -rf "$wheels"
 

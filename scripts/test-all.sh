@@ -26,9 +26,8 @@ cargo clippy --workspace --all-targets --features evsweep/s3 -- -D warnings
 # `cargo build`: without the dev-dependencies it resolves other features
 # and would compile the dependencies (Polars) a second time. With `s3`, so
 # that the binaries the S3 checks run can write to an object store. The
-# bindings' library has no Rust tests (`test = false`: an extension module
-# needs libpython to link a test binary); python-checks.sh builds their
-# wheel from the same dev-profile artefacts.
+# bindings have no Rust tests (pytest tests them, tests/python/api);
+# python-checks.sh builds their wheel from this build's artefacts.
 echo "== cargo test --features s3"
 cargo test --workspace --all-targets --features evsweep/s3
 echo "== Python: reference outputs, readers, notebooks"
