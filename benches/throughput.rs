@@ -168,7 +168,7 @@ fn vehicle_seconds(plan: &Plan) -> u64 {
         .sum()
 }
 
-fn one_thread(out: &Path) -> RunOptions {
+fn one_thread(out: &Path) -> RunOptions<'static> {
     RunOptions {
         out: out.to_path_buf(),
         threads: Some(1),

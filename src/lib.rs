@@ -1,6 +1,7 @@
 //! evsweep: real-world energy consumption and range of electric vehicles.
 #![warn(missing_docs)]
 
+pub mod api;
 pub mod calendar;
 pub mod charging;
 pub mod cli;

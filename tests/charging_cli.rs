@@ -457,19 +457,18 @@ fn bad_charging_input_exits_2_naming_file_line_and_field() {
 /// strategies of the worked example.
 #[test]
 fn progress_counts_up_to_every_vehicle_year() {
-    use evsweep::charging::{Options, Progress};
-    use std::sync::{Arc, Mutex};
+    use evsweep::charging::Options;
+    use evsweep::run::ProgressFn;
+    use std::sync::Mutex;
     let dir = tempfile::tempdir().unwrap();
     let spec = spec(dir.path(), "");
-    let seen = Arc::new(Mutex::new(Vec::new()));
-    let log = Arc::clone(&seen);
+    let seen = Mutex::new(Vec::new());
+    let log = |done, total| seen.lock().unwrap().push((done, total));
     let opts = Options {
         out: dir.path().join("out"),
         threads: Some(1),
         vehicles_per_class: Some(1),
-        progress: Some(Progress(Arc::new(move |done, total| {
-            log.lock().unwrap().push((done, total));
-        }))),
+        progress: Some(ProgressFn(&log)),
         ..Options::default()
     };
     evsweep::charging::run(&spec, &opts).unwrap();

@@ -26,7 +26,7 @@ pub mod pipeline;
 pub mod spec;
 pub mod year;
 
-pub use pipeline::{check_shards, run, Options, Progress, Report, ScenarioSummary, ShardReport};
+pub use pipeline::{check_shards, run, Options, Report, ScenarioSummary, ShardReport};
 
 use std::path::PathBuf;
 

@@ -2,15 +2,15 @@
 //! vehicle-years (docs/MODEL.md §15).
 
 use super::sweep::ShardArgs;
-use super::CliError;
-use crate::charging::{self, Options, Progress, Report};
+use super::{CliError, Session};
+use crate::charging::{self, Options, Report};
 use crate::output::Location;
+use crate::run::ProgressFn;
 use crate::sweep::parse_shard;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 /// Arguments of `evsweep charging`.
 #[derive(Debug, Args)]
@@ -40,7 +40,7 @@ pub struct ChargingArgs {
 }
 
 /// Runs `evsweep charging`.
-pub fn run(a: ChargingArgs) -> Result<(), CliError> {
+pub fn run(a: ChargingArgs, session: &Session<'_>) -> Result<(), CliError> {
     let shard = parse_shard(&a.shards.shard).map_err(CliError::input)?;
     if a.threads == Some(0) {
         return Err(CliError::input("--threads must be at least 1"));
@@ -56,6 +56,15 @@ pub fn run(a: ChargingArgs) -> Result<(), CliError> {
         );
         b
     });
+    let draw = |done, total| {
+        if let Some(b) = &bar {
+            b.set_length(total);
+            b.set_position(done);
+        }
+        if let Some(p) = session.progress {
+            (p.0)(done, total);
+        }
+    };
     let opts = Options {
         out: match a.out {
             Location::Local(p) => p,
@@ -67,13 +76,8 @@ pub fn run(a: ChargingArgs) -> Result<(), CliError> {
         resume: a.shards.resume,
         force: a.shards.force,
         merge: a.merge,
-        stop: Some(&super::unix::STOP),
-        progress: bar.clone().map(|b| {
-            Progress(Arc::new(move |done, total| {
-                b.set_length(total);
-                b.set_position(done);
-            }))
-        }),
+        stop: Some(session.stop),
+        progress: (bar.is_some() || session.progress.is_some()).then_some(ProgressFn(&draw)),
     };
     let report = charging::run(&a.spec, &opts);
     if let Some(b) = &bar {

@@ -1,6 +1,7 @@
 //! The command line (clap). Only this module prints for people; `main.rs`
 //! stays thin. Raw arguments are parsed first, turned into checked
-//! configuration, and nothing runs until that has fully succeeded.
+//! configuration, and nothing runs until that has fully succeeded. The
+//! other crates reach what the commands do through [`crate::api`].
 
 mod calibrate;
 mod charging;
@@ -10,22 +11,17 @@ mod engine_curves;
 mod external;
 mod ghg;
 mod hints;
-pub mod remote;
+pub(crate) mod remote;
 mod sensitivity;
-mod set;
-mod sweep;
-mod trip;
-mod unix;
+pub(crate) mod set;
+pub(crate) mod sweep;
+pub(crate) mod trip;
+pub(crate) mod unix;
 mod vehicle;
 
 pub use external::{fleet_build_hint, FLEET_BINARY};
-// The library's way to what the commands do without printing (the Python
-// bindings, crates/evsweep-py, go through these and `run_args`).
-pub use set::resolve_with;
-pub use sweep::{failed_cells, load_text, load_with, parse_out, plan_notes};
-pub use trip::{simulate, TripOutcome};
-pub use unix::{print, STOP};
 
+use crate::run::{ProgressFn, StopFlag};
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::fmt;
 use std::process::ExitCode;
@@ -64,6 +60,20 @@ impl CliError {
 }
 
 pub use crate::sweep::error_chain as chain;
+
+/// What a command gets from whoever runs it, besides its arguments.
+#[derive(Debug, Clone, Copy)]
+pub struct Session<'a> {
+    /// Stops a long command (a sweep, a charging run, an extension round)
+    /// between chunks: the binary's signal flag ([`unix::STOP`]), or one
+    /// flag per call (the Python bindings), so that one call's Ctrl-C
+    /// stops that call alone.
+    pub stop: &'a StopFlag,
+    /// Where a long command's progress goes besides its own bar (which it
+    /// draws on a terminal only): a charging run's vehicle-years, an
+    /// extension round's cells.
+    pub progress: Option<ProgressFn<'a>>,
+}
 
 /// Predicts the real-world energy consumption and range of electric cars and
 /// trucks, for single trips and large sensitivity sweeps.
@@ -156,7 +166,11 @@ pub fn command() -> clap::Command {
 /// Runs the command line and returns the process exit code.
 pub fn main() -> ExitCode {
     unix::install_signal_handlers();
-    run_command(command(), run)
+    let session = Session {
+        stop: &unix::STOP,
+        progress: None,
+    };
+    run_command(command(), |cli| run(cli, &session))
 }
 
 /// Parses the command line against `command` into `T`, runs it and returns
@@ -196,7 +210,7 @@ pub fn run_command<T: FromArgMatches>(
 /// exit code; a usage error is bad input (code 2) with clap's message.
 /// For the commands whose results are files (`sensitivity`, `charging`,
 /// `calibrate`); what they print goes to this process's stdout and stderr.
-pub fn run_args<I, T>(args: I) -> Result<(), CliError>
+pub fn run_args<I, T>(args: I, session: &Session<'_>) -> Result<(), CliError>
 where
     I: IntoIterator<Item = T>,
     T: Into<std::ffi::OsString> + Clone,
@@ -210,13 +224,13 @@ where
             code: 2,
             message: e.render().to_string().trim_end().to_string(),
         })?;
-    run(cli)
+    run(cli, session)
 }
 
-fn run(cli: Cli) -> Result<(), CliError> {
+fn run(cli: Cli, session: &Session<'_>) -> Result<(), CliError> {
     match cli.command {
         Command::Trip(args) => trip::run(*args),
-        Command::Run(args) => sweep::run(*args),
+        Command::Run(args) => sweep::run(*args, session.stop),
         Command::Expand(args) => sweep::expand(args),
         Command::Cycles { json } => trip::cycles(json),
         Command::Curves(args) => curves::run(args),
@@ -228,9 +242,9 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Fleet { args } => external::run_fleet(args),
         Command::Completions(args) => docs::completions(args),
         Command::Man(args) => docs::man(args),
-        Command::Sensitivity(args) => sensitivity::run(args),
+        Command::Sensitivity(args) => sensitivity::run(args, session),
         Command::Ghg(args) => ghg::run(args),
-        Command::Charging(args) => charging::run(args),
+        Command::Charging(args) => charging::run(args, session),
         Command::Calibrate(args) => calibrate::run(args),
         Command::Vehicle {
             from_datasheet: Some(path),

@@ -5,7 +5,7 @@
 //! until its intervals are that narrow, and the history is printed and
 //! written to `<sweep>/sensitivity/convergence.parquet`.
 
-use super::CliError;
+use super::{CliError, Session};
 use crate::gsa::adaptive::Stop;
 use crate::gsa::Bootstrap;
 use crate::sensitivity::extend::RoundOptions;
@@ -65,10 +65,10 @@ const DEFAULT_MAX_CELLS: u64 = 10_000_000;
 /// bad option, is exit code 2; an incomplete design or an IO failure is 1.
 /// An `s3://` folder is read from a local copy of its summaries, cells and
 /// manifests, and the tables written go back to its `sensitivity/`.
-pub fn run(mut args: SensitivityArgs) -> Result<(), CliError> {
+pub fn run(mut args: SensitivityArgs, session: &Session<'_>) -> Result<(), CliError> {
     let dir = super::remote::ReadDir::open(&args.dir, &["timeseries", "figures", "fleet"])?;
     if !dir.is_remote() {
-        return run_local(args);
+        return run_local(args, session);
     }
     let spec_target = sample_of(&dir.path).ok().flatten().and_then(|s| s.target);
     if args.target_ci.is_some() || spec_target.is_some() {
@@ -80,7 +80,7 @@ pub fn run(mut args: SensitivityArgs) -> Result<(), CliError> {
     }
     let remote = std::mem::replace(&mut args.dir, dir.path.clone());
     let quiet = args.quiet;
-    run_local(args)?;
+    run_local(args, session)?;
     let n = dir.upload("sensitivity")?;
     if !quiet {
         eprintln!(
@@ -92,7 +92,7 @@ pub fn run(mut args: SensitivityArgs) -> Result<(), CliError> {
 }
 
 /// [`run`] on a local folder.
-fn run_local(args: SensitivityArgs) -> Result<(), CliError> {
+fn run_local(args: SensitivityArgs, session: &Session<'_>) -> Result<(), CliError> {
     if args.dir.is_file() {
         // A spec given where its output belongs: say which command comes first.
         let name = std::fs::read_to_string(&args.dir)
@@ -163,7 +163,8 @@ fn run_local(args: SensitivityArgs) -> Result<(), CliError> {
                     .unwrap_or(DEFAULT_MAX_CELLS),
                 round: RoundOptions {
                     threads: args.threads,
-                    stop: Some(&super::unix::STOP),
+                    stop: Some(session.stop),
+                    progress: session.progress,
                 },
             };
             let quiet = args.quiet;

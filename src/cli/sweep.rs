@@ -2,7 +2,7 @@
 
 use super::CliError;
 use crate::output::{Location, Store};
-use crate::run::{self, Progress, RunOptions};
+use crate::run::{self, Progress, RunOptions, StopFlag};
 use crate::sweep::{expand_report, load_spec, parse_shard, Plan};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -176,8 +176,8 @@ pub fn expand(args: ExpandArgs) -> Result<(), CliError> {
     super::unix::print(&expand_report(&plan, args.first))
 }
 
-/// Runs `evsweep run`.
-pub fn run(args: RunArgs) -> Result<(), CliError> {
+/// Runs `evsweep run`; `stop` stops it between chunks.
+pub fn run(args: RunArgs, stop: &StopFlag) -> Result<(), CliError> {
     let t0 = Instant::now();
     let (k, n) = parse_shard(&args.shards.shard).map_err(CliError::input)?;
     if args.threads == Some(0) {
@@ -196,7 +196,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         resume: args.shards.resume,
         force: args.shards.force,
         chunk_cells: args.chunk_cells,
-        stop: Some(&super::unix::STOP),
+        stop: Some(stop),
     };
     let shard_cells = plan.grid.shard(k, n).count() as u64;
     let bar = if args.quiet || !std::io::stderr().is_terminal() {

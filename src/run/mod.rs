@@ -47,7 +47,7 @@ use std::time::{Duration, Instant};
 
 /// How to run a plan.
 #[derive(Debug, Clone)]
-pub struct RunOptions {
+pub struct RunOptions<'a> {
     /// Output root; the sweep goes to `<out>/<name>/`.
     pub out: PathBuf,
     /// Worker threads (`None`: all cores).
@@ -60,8 +60,9 @@ pub struct RunOptions {
     pub force: bool,
     /// Cells per chunk (`None`: 1024 summary-only, 32 with time series).
     pub chunk_cells: Option<u64>,
-    /// Stop between chunks when this is set (`None`: run to the end).
-    pub stop: Option<&'static StopFlag>,
+    /// Stop between chunks when this is set (`None`: run to the end): the
+    /// binary's signal flag, or one of the caller's (a call from Python).
+    pub stop: Option<&'a StopFlag>,
 }
 
 /// What a finished run did.
@@ -94,6 +95,18 @@ pub struct Progress {
     pub total: u64,
     /// Failed so far.
     pub failed: u64,
+}
+
+/// A long job's progress callback, `(done, total)` units of its work (a
+/// charging run's vehicle-years, an extension round's cells), called
+/// after every chunk from the thread that commits it.
+#[derive(Clone, Copy)]
+pub struct ProgressFn<'a>(pub &'a (dyn Fn(u64, u64) + Sync));
+
+impl std::fmt::Debug for ProgressFn<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ProgressFn(..)")
+    }
 }
 
 /// The first line where spec text `new` differs from `old`, for the

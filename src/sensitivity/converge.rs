@@ -18,7 +18,7 @@ const HISTORY_FROM_N: u64 = 4;
 
 /// What to converge to.
 #[derive(Debug, Clone)]
-pub struct TargetOptions {
+pub struct TargetOptions<'a> {
     /// Every interval narrower than this.
     pub ci: f64,
     /// Outputs whose intervals count; empty: [`DEFAULT_OUTPUTS`] among
@@ -27,7 +27,7 @@ pub struct TargetOptions {
     /// The study's cells may not pass this (all grid cells, all rounds).
     pub max_cells: u64,
     /// How the rounds run.
-    pub round: RoundOptions,
+    pub round: RoundOptions<'a>,
 }
 
 /// Where an interval is.
@@ -63,7 +63,7 @@ pub struct History {
 struct SweepStudy<'a> {
     outputs: Outputs,
     opts: &'a Options,
-    target: &'a TargetOptions,
+    target: &'a TargetOptions<'a>,
     targets: Vec<String>,
     last: Option<Analysis>,
     rounds: Vec<RoundReport>,

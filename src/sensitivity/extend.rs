@@ -14,7 +14,7 @@
 
 use super::SensitivityError;
 use crate::output::{is_manifest_file, spec_hash, Manifest, ShardState};
-use crate::run::{self, RunOptions, StopFlag};
+use crate::run::{self, ProgressFn, RunOptions, StopFlag};
 use crate::sweep::sample::{parse_spec_text, SampleSpec};
 use crate::sweep::{load_spec, Plan};
 use serde::Deserialize;
@@ -170,11 +170,13 @@ pub fn complete_rounds(
 
 /// How the loop runs a round.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct RoundOptions {
+pub struct RoundOptions<'a> {
     /// Worker threads (`None`: all cores).
     pub threads: Option<usize>,
     /// Stop between chunks when this is set.
-    pub stop: Option<&'static StopFlag>,
+    pub stop: Option<&'a StopFlag>,
+    /// Called after every chunk of a round with its cells done and in all.
+    pub progress: Option<ProgressFn<'a>>,
 }
 
 /// What a round did.
@@ -197,7 +199,7 @@ pub fn run_round(
     name: &str,
     text: &str,
     n: u64,
-    opts: RoundOptions,
+    opts: RoundOptions<'_>,
 ) -> Result<RoundReport, SensitivityError> {
     let started = std::time::Instant::now();
     let round = round_spec_text(text, name, n).map_err(|message| SensitivityError::Input {
@@ -239,7 +241,12 @@ pub fn run_round(
         chunk_cells: None,
         stop: opts.stop,
     };
-    let report = run::run(&plan, &ropts, &|_| {}).map_err(|e| SensitivityError::Round {
+    let progress = |p: run::Progress| {
+        if let Some(f) = opts.progress {
+            (f.0)(p.done, p.total);
+        }
+    };
+    let report = run::run(&plan, &ropts, &progress).map_err(|e| SensitivityError::Round {
         sweep: sweep.to_path_buf(),
         message: format!("the round to N = {n} ({}): {e}", root.display()),
     })?;

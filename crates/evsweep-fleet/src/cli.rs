@@ -2,8 +2,7 @@
 //! runs): the fleet and grid-demand projection over a finished sweep.
 
 use clap::{CommandFactory, Parser};
-use evsweep::cli::remote::ReadDir;
-use evsweep::cli::{chain, CliError};
+use evsweep::api::{chain, CliError, ReadDir};
 use evsweep_fleet::{load_fleet, run_fleet_command, type_approval_dir, FleetPaths, FLEET_DIR};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -14,7 +13,7 @@ use std::process::ExitCode;
 #[command(
     name = "evsweep-fleet",
     bin_name = "evsweep fleet",
-    version = evsweep::cli::VERSION,
+    version = evsweep::api::VERSION,
     after_help = "Example:\n  evsweep run sweeps/fleet-germany.toml\n  evsweep run sweeps/fleet-germany-type-approval.toml\n  evsweep fleet fleets/germany-2030.toml --from output/fleet-germany"
 )]
 pub struct FleetArgs {
@@ -40,7 +39,7 @@ pub struct FleetArgs {
 /// bad input (the fleet file, a sweep that lacks a cell the fleet needs) is
 /// 2, a failure to read or write is 1.
 pub fn main() -> ExitCode {
-    evsweep::cli::run_command(FleetArgs::command(), run)
+    evsweep::api::run_command(FleetArgs::command(), run)
 }
 
 /// Folders of a sweep a projection never reads.
@@ -85,7 +84,7 @@ fn run(args: FleetArgs) -> Result<(), CliError> {
         }
     }
     if !args.quiet {
-        return evsweep::cli::print(&format!("{report}\n"));
+        return evsweep::api::print(&format!("{report}\n"));
     }
     Ok(())
 }

@@ -11,28 +11,31 @@
 //! change. The only binary boundary is the time series, an Arrow record
 //! batch handed over through the Arrow C stream interface (PyCapsule).
 //!
-//! Long calls release the GIL. `run` polls for Python signals while the
-//! sweep runs on its own thread and turns Ctrl-C into the CLI's stop
-//! between chunks (`evsweep::cli::STOP`), then raises `KeyboardInterrupt`.
+//! Long calls release the GIL: [`watch`] runs them on a thread of their
+//! own, passes their progress to a Python callback and polls for Python
+//! signals; Ctrl-C sets the call's own stop flag (what SIGINT sets in the
+//! CLI: the work stops between chunks), and `KeyboardInterrupt` is raised
+//! once it has stopped. Each call has its own flag, so concurrent calls
+//! (from several Python threads) never stop one another.
 #![warn(missing_docs)]
 
 use arrow_array::ffi_stream::FFI_ArrowArrayStream;
 use arrow_array::{RecordBatch, RecordBatchIterator};
-use evsweep::cli::{self, CliError};
+use evsweep::api::{self, CliError, Session};
 use evsweep::output::{Location, Store};
-use evsweep::run::{self as sweep_run, RunOptions};
+use evsweep::run::{self as sweep_run, ProgressFn, RunOptions, StopFlag};
 use evsweep::sim::config::TripConfig;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyCapsule;
 use std::path::PathBuf;
-use std::sync::mpsc;
+use std::sync::{mpsc, Mutex};
 use std::time::Duration;
 
-/// How often `run` wakes to report progress and look for Ctrl-C.
+/// How often [`watch`] wakes to look for Ctrl-C.
 const POLL: Duration = Duration::from_millis(100);
 
-/// SIGINT's number, what the CLI's stop flag records for Ctrl-C.
+/// SIGINT's number, what a stop flag records for Ctrl-C.
 const SIGINT: i32 = 2;
 
 /// The Python exception for a failed command: `evsweep.errors.from_cli`
@@ -157,7 +160,7 @@ fn trip(
     let sets = parse_sets(sets_json)?;
     let (json, notes, batch) = py
         .detach(|| -> Result<_, CliError> {
-            let outcome = cli::simulate(config, &sets, timeseries)?;
+            let outcome = api::simulate(config, &sets, timeseries)?;
             let batch = if timeseries {
                 Some(outcome.timeseries_batch()?)
             } else {
@@ -175,7 +178,7 @@ fn trip(
 fn check_sets(py: Python<'_>, config_json: &str, sets_json: &str) -> PyResult<()> {
     let config = trip_config(config_json)?;
     let sets = parse_sets(sets_json)?;
-    py.detach(|| cli::resolve_with(&config, &sets).map(|_| ()))
+    py.detach(|| api::resolve_with(&config, &sets).map(|_| ()))
         .map_err(py_err)
 }
 
@@ -183,7 +186,7 @@ fn check_sets(py: Python<'_>, config_json: &str, sets_json: &str) -> PyResult<()
 /// run` does before anything runs.
 #[pyfunction]
 fn check_spec(py: Python<'_>, text: &str, source: &str) -> PyResult<()> {
-    py.detach(|| cli::load_text(text, source, u64::MAX).map(|_| ()))
+    py.detach(|| api::load_text(text, source, u64::MAX).map(|_| ()))
         .map_err(py_err)
 }
 
@@ -236,12 +239,80 @@ fn json_to_toml(json: &str) -> PyResult<String> {
     toml::to_string(&table).map_err(input_err)
 }
 
-/// What the sweep's thread tells the calling thread.
+/// What a long call's thread tells the calling thread.
 enum Event {
-    /// Cells done, of the shard's, failed; and the channel to acknowledge on.
+    /// Done, of the total, failed; and the channel to acknowledge on.
     Progress(u64, u64, u64, mpsc::Sender<()>),
-    /// The run has ended.
+    /// The work has ended.
     Finished,
+}
+
+/// Runs `work` on a thread of its own with the GIL released and waits for
+/// it on this one: `work` gets a stop flag of this call alone and a
+/// function to report `(done, total, failed)` with; each report is passed
+/// to `progress` (with the GIL, on this thread) while `work` waits, so the
+/// callback sees every report, in order. A `KeyboardInterrupt` (Ctrl-C)
+/// or an error of the callback sets the flag, and is returned once `work`
+/// has stopped; otherwise `work`'s result.
+fn watch<T: Send>(
+    py: Python<'_>,
+    progress: Option<&Bound<'_, PyAny>>,
+    work: impl FnOnce(&StopFlag, &(dyn Fn(u64, u64, u64) + Sync)) -> T + Send,
+) -> PyResult<T> {
+    let stop = StopFlag::new();
+    let with_callback = progress.is_some();
+    let (tx, rx) = mpsc::channel::<Event>();
+    // Behind a lock only so that `detach` may take it by reference.
+    let rx = Mutex::new(rx);
+    std::thread::scope(|scope| {
+        let stop = &stop;
+        let worker = scope.spawn(move || {
+            let report = |done: u64, total: u64, failed: u64| {
+                if with_callback {
+                    let (ack, wait) = mpsc::channel();
+                    if tx.send(Event::Progress(done, total, failed, ack)).is_ok() {
+                        let _ = wait.recv();
+                    }
+                }
+            };
+            let r = work(stop, &report);
+            let _ = tx.send(Event::Finished);
+            r
+        });
+        let mut interrupt: Option<PyErr> = None;
+        loop {
+            let event = py.detach(|| match rx.lock() {
+                Ok(rx) => rx.recv_timeout(POLL),
+                Err(_) => Err(mpsc::RecvTimeoutError::Disconnected),
+            });
+            let (called, ack) = match event {
+                Ok(Event::Finished) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                Ok(Event::Progress(done, total, failed, ack)) => match (&interrupt, progress) {
+                    (None, Some(cb)) => (cb.call1((done, total, failed)).map(|_| ()), Some(ack)),
+                    _ => (Ok(()), Some(ack)),
+                },
+                Err(mpsc::RecvTimeoutError::Timeout) => (Ok(()), None),
+            };
+            // The flag is set before the work is let go on, so that it
+            // stops before its next chunk.
+            if let Err(e) = called.and_then(|()| py.check_signals()) {
+                if interrupt.is_none() {
+                    stop.request(SIGINT);
+                    interrupt = Some(e);
+                }
+            }
+            if let Some(ack) = ack {
+                let _ = ack.send(());
+            }
+        }
+        let result = py
+            .detach(|| worker.join())
+            .map_err(|_| PyValueError::new_err("evsweep panicked"))?;
+        match interrupt {
+            Some(e) => Err(e),
+            None => Ok(result),
+        }
+    })
 }
 
 /// Where a sweep comes from: a spec file, or spec text with a name for
@@ -252,10 +323,10 @@ enum SpecSource {
 }
 
 /// Runs a sweep as `evsweep run` does. Exactly one of `path` and `text`;
-/// `source` names the text in messages. Progress goes to `progress(done,
-/// total, failed)` every 100 ms from this thread (with the GIL); Ctrl-C
-/// stops between chunks as the CLI does and raises `KeyboardInterrupt`.
-/// Returns the sweep's output folder and the CLI's notes.
+/// `source` names the text in messages. `progress(done, total, failed)`
+/// is called before the first chunk and after every chunk; Ctrl-C stops
+/// between chunks as the CLI does and raises `KeyboardInterrupt`
+/// ([`watch`]). Returns the sweep's output folder and the CLI's notes.
 #[pyfunction]
 #[pyo3(signature = (path, text, source, out, threads, shard, resume, force, chunk_cells, max_cells, sets_json, progress))]
 #[allow(clippy::too_many_arguments)]
@@ -284,164 +355,76 @@ fn run(
     if threads == Some(0) {
         return Err(input_err("threads must be at least 1"));
     }
-    let location: Location = cli::parse_out(out).map_err(input_err)?;
+    let location: Location = api::parse_out(out).map_err(input_err)?;
     let plan = py
         .detach(|| match &spec {
-            SpecSource::File(p) => cli::load_with(p, max_cells, &sets),
+            SpecSource::File(p) => api::load_with(p, max_cells, &sets),
             SpecSource::Text { text, source } if sets.is_empty() => {
-                cli::load_text(text, source, max_cells)
+                api::load_text(text, source, max_cells)
             }
             SpecSource::Text { .. } => Err(CliError::input(
                 "set entries go with a spec file; put them in the spec's [base]",
             )),
         })
         .map_err(py_err)?;
-    let notes = cli::plan_notes(&plan);
-    let store = Store::open(&location).map_err(|e| py_err(CliError::input(cli::chain(&e))))?;
-    let total = plan.grid.shard(k, n).count() as u64;
-    let opts = RunOptions {
-        out: store.display_path(),
-        threads,
-        shard: (k, n),
-        resume,
-        force,
-        chunk_cells,
-        stop: Some(&cli::STOP),
-    };
-    cli::STOP.request(0);
-    // The executor reports after every chunk from its writer thread; with a
-    // callback, that thread waits until this one has passed the report on
-    // (so a callback sees every chunk, in order, while the run holds).
-    let with_callback = progress.is_some();
-    let (tx, rx) = mpsc::channel::<Event>();
-    // Behind a lock only so that `detach` may take it by reference.
-    let rx = std::sync::Mutex::new(rx);
-    let worker = std::thread::spawn(move || {
-        let events = std::sync::Mutex::new(tx.clone());
-        let r = sweep_run::run_in(&plan, &opts, &store, &|p: sweep_run::Progress| {
-            if with_callback {
-                let (ack, wait) = mpsc::channel();
-                let sent = events
-                    .lock()
-                    .map(|t| {
-                        t.send(Event::Progress(p.done, p.total, p.failed, ack))
-                            .is_ok()
-                    })
-                    .unwrap_or(false);
-                if sent {
-                    let _ = wait.recv();
-                }
-            }
-        });
-        let _ = tx.send(Event::Finished);
-        r
-    });
-    let call = |done: u64, total: u64, failed: u64| -> PyResult<()> {
-        match &progress {
-            Some(cb) => cb.call1((done, total, failed)).map(|_| ()),
-            None => Ok(()),
-        }
-    };
-    let mut interrupt: Option<PyErr> = call(0, total, 0).err();
-    if interrupt.is_some() {
-        cli::STOP.request(SIGINT);
+    let notes = api::plan_notes(&plan);
+    let store = Store::open(&location).map_err(|e| py_err(CliError::input(api::chain(&e))))?;
+    if let Some(cb) = &progress {
+        cb.call1((0, plan.grid.shard(k, n).count() as u64, 0))?;
     }
-    loop {
-        let event = py.detach(|| match rx.lock() {
-            Ok(rx) => rx.recv_timeout(POLL),
-            Err(_) => Err(mpsc::RecvTimeoutError::Disconnected),
-        });
-        let checked = match event {
-            Ok(Event::Finished) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
-            Ok(Event::Progress(done, total, failed, ack)) => {
-                let r = if interrupt.is_none() {
-                    call(done, total, failed)
-                } else {
-                    Ok(())
-                };
-                let _ = ack.send(());
-                r
-            }
-            Err(mpsc::RecvTimeoutError::Timeout) => Ok(()),
+    let result = watch(py, progress.as_ref(), |stop, report| {
+        let opts = RunOptions {
+            out: store.display_path(),
+            threads,
+            shard: (k, n),
+            resume,
+            force,
+            chunk_cells,
+            stop: Some(stop),
         };
-        // A KeyboardInterrupt (or an error of the progress callback) stops
-        // the run between chunks, as SIGINT stops the CLI; it is raised
-        // once the run has stopped.
-        if let Err(e) = checked.and_then(|()| py.check_signals()) {
-            if interrupt.is_none() {
-                cli::STOP.request(SIGINT);
-                interrupt = Some(e);
-            }
-        }
-    }
-    let result = py.detach(|| worker.join());
-    let result = match result {
-        Ok(r) => r,
-        Err(_) => return Err(PyValueError::new_err("evsweep run panicked")),
-    };
-    if let Some(e) = interrupt {
-        return Err(e);
-    }
+        sweep_run::run_in(&plan, &opts, &store, &|p: sweep_run::Progress| {
+            report(p.done, p.total, p.failed)
+        })
+    })?;
     let report_done = result.map_err(|e| {
         if matches!(e, sweep_run::RunError::Interrupted { .. }) {
-            PyKeyboardInterrupt::new_err(cli::chain(&e))
+            PyKeyboardInterrupt::new_err(api::chain(&e))
         } else {
             py_err(CliError {
                 code: e.exit_code(),
-                message: cli::chain(&e),
+                message: api::chain(&e),
             })
         }
     })?;
-    cli::failed_cells(&report_done).map_err(py_err)?;
+    api::failed_cells(&report_done).map_err(py_err)?;
     Ok((report_done.root.display().to_string(), notes))
 }
 
 /// Runs the evsweep command line `args` (without the program name) in
 /// this process, on its own thread with the GIL released: for
 /// `sensitivity`, `charging` and `calibrate`, whose results are files.
-/// Ctrl-C sets the CLI's stop flag (what SIGINT does to the command: a
-/// charging run or an extension round stops between chunks) and raises
-/// `KeyboardInterrupt` once the command has returned.
+/// `progress(done, total, 0)` gets the long commands' progress (a charging
+/// run's vehicle-years, an extension round's cells); Ctrl-C stops them
+/// between chunks as SIGINT stops the command, and raises
+/// `KeyboardInterrupt` once the command has returned ([`watch`]).
 #[pyfunction]
-fn run_args(py: Python<'_>, args: Vec<String>) -> PyResult<()> {
-    cli::STOP.request(0);
-    let (tx, rx) = mpsc::channel::<()>();
-    let worker = std::thread::spawn(move || {
-        let r = cli::run_args(args);
-        let _ = tx.send(());
-        r
-    });
-    // Behind a lock only so that `detach` may take it by reference.
-    let rx = std::sync::Mutex::new(rx);
-    let mut interrupt: Option<PyErr> = None;
-    loop {
-        let ended = py.detach(|| match rx.lock() {
-            Ok(rx) => !matches!(rx.recv_timeout(POLL), Err(mpsc::RecvTimeoutError::Timeout)),
-            Err(_) => true,
-        });
-        if ended {
-            break;
-        }
-        if interrupt.is_none() {
-            if let Err(e) = py.check_signals() {
-                cli::STOP.request(SIGINT);
-                interrupt = Some(e);
-            }
-        }
-    }
-    let result = py
-        .detach(|| worker.join())
-        .map_err(|_| PyValueError::new_err("evsweep panicked"))?;
-    if let Some(e) = interrupt {
-        return Err(e);
-    }
-    result.map_err(py_err)
+#[pyo3(signature = (args, progress=None))]
+fn run_args(py: Python<'_>, args: Vec<String>, progress: Option<Bound<'_, PyAny>>) -> PyResult<()> {
+    watch(py, progress.as_ref(), |stop, report| {
+        let tally = |done: u64, total: u64| report(done, total, 0);
+        let session = Session {
+            stop,
+            progress: Some(ProgressFn(&tally)),
+        };
+        api::run_args(args, &session)
+    })?
+    .map_err(py_err)
 }
 
 /// The version string of `evsweep --version`.
 #[pyfunction]
 fn version() -> &'static str {
-    cli::VERSION
+    api::VERSION
 }
 
 /// The module `evsweep._evsweep`.

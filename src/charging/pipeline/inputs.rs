@@ -14,7 +14,7 @@ use crate::charging::ChargingError;
 use crate::climate::Climate;
 use crate::model::vehicle::DriveKind;
 use crate::rng::StableHasher;
-use crate::run::StopFlag;
+use crate::run::{ProgressFn, StopFlag};
 use crate::sim::config::{vehicle_from_table, vehicle_toml, TripConfig};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -25,7 +25,7 @@ const K_RANGE: (f64, f64) = (0.6, 1.6);
 
 /// Options of a run.
 #[derive(Debug, Clone)]
-pub struct Options {
+pub struct Options<'a> {
     /// Output root: the run writes `<out>/charging/<name>/` (a path, or an
     /// `s3://bucket/prefix` URL held as one: `Store::open_path`).
     pub out: PathBuf,
@@ -43,23 +43,13 @@ pub struct Options {
     /// to the fleet tables and the summary.
     pub merge: bool,
     /// Stop between chunks when this is set.
-    pub stop: Option<&'static StopFlag>,
+    pub stop: Option<&'a StopFlag>,
     /// Called after each chunk with the vehicle-years done and in all of
     /// this shard (resumed chunks counted as done).
-    pub progress: Option<Progress>,
+    pub progress: Option<ProgressFn<'a>>,
 }
 
-/// A progress callback: `(done, total)` vehicle-years of the shard.
-#[derive(Clone)]
-pub struct Progress(pub std::sync::Arc<dyn Fn(u64, u64) + Send + Sync>);
-
-impl std::fmt::Debug for Progress {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("Progress(..)")
-    }
-}
-
-impl Default for Options {
+impl Default for Options<'_> {
     fn default() -> Self {
         Self {
             out: PathBuf::from("output"),

@@ -14,7 +14,7 @@ mod run;
 pub mod shards;
 pub mod store;
 
-pub use inputs::{Options, Progress};
+pub use inputs::Options;
 pub use reduce::check_shards;
 pub use report::{Report, ScenarioSummary, ShardReport};
 pub use run::run;
