@@ -25,10 +25,11 @@ import os
 import sys
 import warnings
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal, Mapping, Sequence, Union, overload
+from typing import TYPE_CHECKING, Any, Callable, Literal, Mapping, Sequence, overload
 
-from . import _evsweep, _toml
-from ._progress import ProgressArg, callback
+from . import _evsweep, _spec
+from ._progress import ProgressArg, _Bar, callback
+from ._spec import Spec
 from ._shards import ShardResult, run_shard
 from ._vehicle import Section, Vehicle, vehicle
 from .errors import EvsweepError, InputError, RunError
@@ -57,10 +58,6 @@ __all__ = [
 #: The version and commit of the core, as ``evsweep --version`` prints it.
 __version__: str = _evsweep.version()
 
-#: A sweep spec: a path to a TOML file, TOML text, or the spec as a dict.
-Spec = Union[str, "os.PathLike[str]", Mapping[str, Any]]
-
-
 class EvsweepNote(UserWarning):
     """A note the command line prints on stderr (``evsweep: note: …``)."""
 
@@ -70,21 +67,26 @@ def _notes(notes: Sequence[str]) -> None:
         warnings.warn(n, EvsweepNote, stacklevel=3)
 
 
-def _run_args(args: list[str]) -> None:
+def _run_args(args: list[str], progress: Callable[[int, int, int], object] | None = None) -> None:
     """Runs a command in this process with its stdout and stderr captured
     (file descriptors 1 and 2, for the duration of the call): what it says
     for a person on a terminal is not printed; its warnings and notes are
-    re-raised as :class:`EvsweepNote` warnings, its errors as exceptions."""
+    re-raised as :class:`EvsweepNote` warnings, its errors as exceptions.
+    ``progress`` (from :func:`._progress.callback`) is called after every
+    chunk of a long command; a bar drawn on the terminal goes to the
+    terminal, not to the capture."""
     import tempfile
 
     sys.stdout.flush()
     sys.stderr.flush()
     saved = [os.dup(1), os.dup(2)]
-    with tempfile.TemporaryFile() as cap:
+    with tempfile.TemporaryFile() as cap, os.fdopen(saved[1], "w", closefd=False) as terminal:
         try:
+            if isinstance(progress, _Bar):
+                progress.redirect(terminal)
             os.dup2(cap.fileno(), 1)
             os.dup2(cap.fileno(), 2)
-            _evsweep.run_args(args)
+            _evsweep.run_args(args, progress)
         finally:
             os.dup2(saved[0], 1)
             os.dup2(saved[1], 2)
@@ -246,27 +248,6 @@ def trip(
     return summary, pl.DataFrame(stream)
 
 
-def _spec_source(spec: Spec) -> tuple[str | None, str | None, str]:
-    """(path, text, source name) of a spec argument."""
-    if isinstance(spec, Mapping):
-        return None, _toml.dumps(spec), f"<dict {spec.get('name', '?')}>"
-    if isinstance(spec, os.PathLike):
-        return os.fspath(spec), None, os.fspath(spec)
-    if isinstance(spec, str):
-        if "\n" in spec or ("=" in spec and not spec.endswith(".toml")):
-            return None, spec, "<string>"
-        return spec, None, spec
-    raise TypeError(f"spec must be a path, TOML text or a dict, not {type(spec).__name__}")
-
-
-def spec_name(spec: Spec) -> str:
-    """The ``name`` of a sweep spec (its output folder below ``out``)."""
-    path, text, source = _spec_source(spec)
-    if text is None:
-        text = Path(path).read_text()  # type: ignore[arg-type]
-    return str(json.loads(_evsweep.toml_to_json(text, source))["name"])
-
-
 def _shard(shard: str | tuple[int, int]) -> str:
     if isinstance(shard, tuple):
         k, n = shard
@@ -316,7 +297,7 @@ def run(
         KeyboardInterrupt: Ctrl-C; the run stopped between chunks as the
             CLI does, and ``resume=True`` finishes it.
     """
-    path, text, source = _spec_source(spec)
+    path, text, source = _spec.source(spec)
     root, notes = _evsweep.run(
         path,
         text,
@@ -362,13 +343,18 @@ def sensitivity(
     target_ci: float | None = None,
     max_cells: int | None = None,
     threads: int | None = None,
+    progress: ProgressArg = True,
 ) -> "pl.DataFrame":
     """Sobol' indices (or Morris measures) of a finished sampled sweep.
 
     As ``evsweep sensitivity OUT``: the indices are written to
     ``OUT/sensitivity/indices.parquet`` and returned as a
     ``polars.DataFrame``. With ``target_ci`` the sweep is first extended
-    until every interval is that narrow.
+    until every interval is that narrow: those rounds are sweeps, shown
+    by ``progress`` (as for :func:`run`: the cells of the round running),
+    and Ctrl-C stops them between chunks (``KeyboardInterrupt``; the next
+    call resumes the round). The analysis alone takes seconds and shows
+    nothing.
     """
     import polars as pl
 
@@ -384,12 +370,12 @@ def sensitivity(
         args += ["--max-cells", str(max_cells)]
     if threads is not None:
         args += ["--threads", str(threads)]
-    _run_args(args)
+    _run_args(args, callback(progress, "evsweep sensitivity"))
     return pl.read_parquet(Path(out) / "sensitivity" / "indices.parquet")
 
 
 def charging(
-    spec: str | os.PathLike[str],
+    spec: Spec,
     *,
     out: str | os.PathLike[str] = "output",
     threads: int | None = None,
@@ -398,23 +384,46 @@ def charging(
     resume: bool = False,
     force: bool = False,
     merge: bool = False,
+    base: str | os.PathLike[str] = ".",
+    progress: ProgressArg = True,
 ) -> Path:
     """A fleet's charging demand, as ``evsweep charging SPEC``.
 
     Args:
-        spec: the charging spec file (``charging/germany-2030.toml``).
+        spec: the charging spec: a file (``charging/germany-2030.toml``),
+            TOML text, or the spec as a dict (as ``tomllib`` reads it).
         out: output root; the run goes to ``out/charging/<name>/``.
         threads, shard, resume, force: as for :func:`run`.
         vehicles_per_class: sampled vehicles per class (over the spec's).
         merge: reduce the complete shards to the demand tables (no simulation).
+        base: the folder the relative paths of a text or dict spec are
+            taken from (a file's are taken from its own folder):
+            ``"charging"`` for a dict read from ``charging/germany-2030.toml``.
+        progress: as for :func:`run`, in vehicle-years.
 
     Returns:
         The run's folder, ``out/charging/<name>``.
 
-    Ctrl-C stops the run between vehicle-years as SIGINT stops the
-    command, and raises ``KeyboardInterrupt``; ``resume=True`` finishes it.
+    Ctrl-C stops the run between chunks of vehicle-years as SIGINT stops
+    the command, and raises ``KeyboardInterrupt``; ``resume=True`` finishes it.
     """
-    args = ["charging", os.fspath(spec), "--out", os.fspath(out), "--quiet"]
+    with _spec.as_file(spec, base) as path:
+        args = _charging_args(path, out, threads, vehicles_per_class, shard, resume, force, merge)
+        _run_args(args, callback(progress, "evsweep charging", "vehicle-years"))
+    return Path(out) / "charging" / _spec.name(spec)
+
+
+def _charging_args(
+    spec: str,
+    out: str | os.PathLike[str],
+    threads: int | None,
+    vehicles_per_class: int | None,
+    shard: str | tuple[int, int],
+    resume: bool,
+    force: bool,
+    merge: bool,
+) -> list[str]:
+    args = ["charging", spec, "--out", os.fspath(out), "--quiet"]
     if merge:
         args.append("--merge")
     else:
@@ -427,8 +436,7 @@ def charging(
         args.append("--resume")
     if force:
         args.append("--force")
-    _run_args(args)
-    return Path(out) / "charging" / spec_name(spec)
+    return args
 
 
 def calibrate(
@@ -448,6 +456,9 @@ def calibrate(
 
     Returns:
         The calibrated vehicle (its ``calibration`` table holds the fit).
+
+    No ``progress``: the fit runs a few bench trips per measured cycle
+    (well under a second).
     """
     file = os.fspath(file)
     if out is None:

@@ -1,10 +1,16 @@
-"""Progress of a long call: a bar in Jupyter, a line on a terminal, or a callback."""
+"""Progress of a long call: a bar in Jupyter, a line on a terminal, or a callback.
+
+Every long call (:func:`evsweep.run`, :func:`evsweep.sensitivity` while it
+extends a sweep, :func:`evsweep.charging`) takes ``progress=`` and passes
+:func:`callback`'s result to the extension module, which calls it from the
+calling thread after every chunk of work.
+"""
 
 from __future__ import annotations
 
 import sys
 import time
-from typing import Callable, Union
+from typing import Callable, TextIO, Union
 
 #: What ``progress=`` takes: ``True`` (a bar where one can be shown),
 #: ``False`` (nothing), or a function called with (done, total, failed).
@@ -25,18 +31,29 @@ def _in_notebook() -> bool:
 class _Bar:
     """A text bar, redrawn at most every 0.2 s and at the end."""
 
-    def __init__(self, label: str) -> None:
+    def __init__(self, label: str, unit: str) -> None:
         self.label = label
+        self.unit = unit
         self.last = 0.0
         self.handle = None
+        self.out = sys.stderr
         self.tty = sys.stderr.isatty()
         self.notebook = _in_notebook()
+
+    def redirect(self, out: TextIO) -> None:
+        """Draws on ``out`` instead of ``sys.stderr`` when that is the
+        process's file descriptor 2 (which a command's capture replaces)."""
+        try:
+            if self.out.fileno() == 2:
+                self.out = out
+        except (AttributeError, OSError, ValueError):
+            pass
 
     def text(self, done: int, total: int, failed: int) -> str:
         width = 30
         filled = width * done // total if total else width
         tail = f", {failed} failed" if failed else ""
-        return f"{self.label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total} cells{tail}"
+        return f"{self.label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total} {self.unit}{tail}"
 
     def __call__(self, done: int, total: int, failed: int) -> None:
         now = time.monotonic()
@@ -53,16 +70,17 @@ class _Bar:
                 self.handle.update({"text/plain": line}, raw=True)
         elif self.tty:
             end = "\n" if done >= total else ""
-            sys.stderr.write("\r" + line + end)
-            sys.stderr.flush()
+            self.out.write("\r" + line + end)
+            self.out.flush()
 
 
-def callback(progress: ProgressArg, label: str) -> Callable[[int, int, int], object] | None:
-    """The callback for ``progress=``; None when nothing is to be shown."""
+def callback(progress: ProgressArg, label: str, unit: str = "cells") -> Callable[[int, int, int], object] | None:
+    """The callback for ``progress=``; None when nothing is to be shown.
+    ``label`` names the call on the bar, ``unit`` what it counts."""
     if progress is False or progress is None:
         return None
     if progress is True:
-        bar = _Bar(label)
+        bar = _Bar(label, unit)
         return bar if (bar.notebook or bar.tty) else None
     if callable(progress):
         return progress

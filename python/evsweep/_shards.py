@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from . import _evsweep
+from . import _evsweep, _spec
 
 __all__ = ["ShardResult", "manifest_status", "run_shard"]
 
@@ -72,7 +72,7 @@ def run_shard(
         force: replace an output of a different spec (a first attempt only).
         on_progress: called with ``(k, done, total, failed)`` after every chunk.
     """
-    name = str(json.loads(_evsweep.toml_to_json(text, source))["name"])
+    name = _spec.name_in(text, source)
     before = manifest_status(Path(out) / name, k, n)
     resumed = bool(before)
     cells_before = int(before.get("cells_done", 0))

@@ -14,13 +14,12 @@ one machine").
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from . import _evsweep, _spec_source
+from . import _evsweep, _spec
 from ._shards import ShardResult, manifest_status, run_shard
 
 __all__ = ["DaskRun", "ShardResult", "run"]
@@ -76,12 +75,10 @@ def run(
     """
     if shards < 1:
         raise ValueError("shards must be at least 1")
-    path, text, source = _spec_source(spec)
-    if text is None:
-        text = Path(path).read_text()  # type: ignore[arg-type]
+    text, source = _spec.text(spec)
     # Checked here, so that a bad spec fails before any task is submitted.
     _evsweep.check_spec(text, source)
-    name = str(json.loads(_evsweep.toml_to_json(text, source))["name"])
+    name = _spec.name_in(text, source)
     out_s = os.fspath(out)
     futures = [
         client.submit(

@@ -40,6 +40,39 @@ def data_files(root: Path) -> dict[str, bytes]:
     return out
 
 
+def parquet_files(root: Path) -> dict[str, bytes]:
+    """Every Parquet file below ``root``, by path: each must read whole
+    (a file under its final name is always complete)."""
+    import polars as pl
+
+    out = {}
+    for p in sorted(root.rglob("*.parquet")):
+        pl.read_parquet(p)
+        out[str(p.relative_to(root))] = p.read_bytes()
+    return out
+
+
+def sobol_spec(name: str, n: int = 32) -> dict:
+    """A small sampled sweep: Sobol' over three relative parameters of the
+    small car on NEDC, ``n`` base points (``n * 5`` cells)."""
+    return {
+        "name": name,
+        "seed": 2021,
+        "base": {"variant": "paper2021", "cycle": "nedc"},
+        "axes": {"vehicle": ["small_car"]},
+        "sample": {
+            "method": "sobol",
+            "n": n,
+            "indices": True,
+            "parameters": {
+                "vehicle.mass.payload_kg": {"uniform": [0.0, 2.0], "relative": True},
+                "vehicle.body.drag_coefficient": {"uniform": [0.9, 1.1], "relative": True},
+                "vehicle.accessories.lighting_kw": {"uniform": [0.5, 1.5], "relative": True},
+            },
+        },
+    }
+
+
 @pytest.fixture(autouse=True)
 def _at_root(monkeypatch: pytest.MonkeyPatch) -> None:
     # Specs and vehicle files name `cycles/…`, `vehicles/…` from the root.

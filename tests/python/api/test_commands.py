@@ -9,30 +9,12 @@ from pathlib import Path
 import polars as pl
 
 import evsweep
-from conftest import cli
-
-
-def files(root: Path) -> dict[str, bytes]:
-    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*.parquet"))}
+from conftest import cli, sobol_spec
+from conftest import parquet_files as files
 
 
 def test_sensitivity_equals_the_cli(tmp_path: Path) -> None:
-    spec = {
-        "name": "sens",
-        "seed": 2021,
-        "base": {"variant": "paper2021", "cycle": "nedc"},
-        "axes": {"vehicle": ["small_car"]},
-        "sample": {
-            "method": "sobol",
-            "n": 32,
-            "indices": True,
-            "parameters": {
-                "vehicle.mass.payload_kg": {"uniform": [0.0, 2.0], "relative": True},
-                "vehicle.body.drag_coefficient": {"uniform": [0.9, 1.1], "relative": True},
-                "vehicle.accessories.lighting_kw": {"uniform": [0.5, 1.5], "relative": True},
-            },
-        },
-    }
+    spec = sobol_spec("sens")
     root = evsweep.run(spec, out=tmp_path / "py", progress=False)
     shutil.copytree(root, tmp_path / "cli")
     py = evsweep.sensitivity(root, resamples=200, outputs=["consumption_kwh_per_100km"])
