@@ -211,8 +211,7 @@ fn coastdown_and_cw_a_forms_give_the_same_trip_energy() {
             ..TripConfig::default()
         },
         TripConfig {
-            bench: Bench::EpaCold,
-            cold_cycles: Some(2),
+            bench: Bench::EpaCold { cycles: Some(2) },
             ..TripConfig::default()
         },
     ];

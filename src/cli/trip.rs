@@ -12,8 +12,8 @@ use crate::output::{
     encode_csv, encode_parquet, timeseries_batch, write_files, writer_properties, AxisColumns,
     Compression, StepColumns,
 };
-use crate::sim::bench::{Bench, LossBreakdown};
-use crate::sim::config::{mission_profile, ConditionsPreset, TerrainKind, TripConfig};
+use crate::sim::bench::{Bench, ConditionsPreset, LossBreakdown, UsBench};
+use crate::sim::config::{mission_profile, TerrainKind, TripConfig};
 use crate::sim::record::StepRecord;
 use crate::sim::summary::TripSummary;
 use crate::sim::{run_trip, HeatingStrategy, Variant};
@@ -129,7 +129,7 @@ pub struct TripArgs {
     /// cycles: epa (25 °C, --cycle udds (default), hwfet or us06), epa_sc03
     /// (35 °C, solar, A/C; sc03), epa_cold (−6.7 °C, heater; udds).
     #[arg(long, value_parser = parse_bench)]
-    bench: Option<Bench>,
+    bench: Option<UsBench>,
     /// Where the cabin starts (MODEL.md §16.1): ambient (default; on
     /// epa_cold the soak temperature), setpoint (preconditioned) or °C.
     #[arg(long, value_parser = parse_cabin_start, allow_negative_numbers = true)]
@@ -189,7 +189,7 @@ fn parse_cabin_start(s: &str) -> Result<CabinStart, String> {
     CabinStart::parse(s).map_err(|e| format!("allowed: {}", e.allowed))
 }
 
-fn parse_bench(s: &str) -> Result<Bench, String> {
+fn parse_bench(s: &str) -> Result<UsBench, String> {
     parse_enum(s, "none, epa, epa_sc03, epa_cold")
 }
 fn parse_variant(s: &str) -> Result<Variant, String> {
@@ -229,8 +229,17 @@ fn parse_drive(s: &str) -> Result<DriveKind, String> {
 }
 
 impl TripArgs {
-    fn config(&self) -> TripConfig {
-        let mut c = TripConfig {
+    /// The trip the flags name; `Err` for a bench they cannot mean
+    /// (`--cold-cycles` off `--bench epa_cold`, or out of its range).
+    fn config(&self) -> Result<TripConfig, crate::model::ParamError> {
+        let conditions = if self.type_approval {
+            ConditionsPreset::TypeApproval
+        } else if self.certification {
+            ConditionsPreset::Certification
+        } else {
+            ConditionsPreset::RealWorld
+        };
+        Ok(TripConfig {
             vehicle: match &self.vehicle_file {
                 Some(p) => p.display().to_string(),
                 None => self.vehicle.clone(),
@@ -275,19 +284,8 @@ impl TripArgs {
             ng_basis: self.ghg.ng_basis,
             ghg: self.ghg.ghg.iter().cloned().collect(),
             cabin_start: self.cabin_start,
-            cold_cycles: self.cold_cycles,
-            ..TripConfig::default()
-        };
-        if self.type_approval {
-            c.conditions = ConditionsPreset::TypeApproval;
-        }
-        if self.certification {
-            c.conditions = ConditionsPreset::Certification;
-        }
-        if let Some(b) = self.bench {
-            c.bench = b;
-        }
-        c
+            bench: Bench::from_spec(conditions, self.bench.unwrap_or_default(), self.cold_cycles)?,
+        })
     }
 }
 
@@ -304,7 +302,6 @@ struct CycleListing {
 
 /// Runs `evsweep trip`.
 pub fn run(args: TripArgs) -> Result<(), CliError> {
-    let config = args.config();
     // A vehicle file given on the command line must be a .toml path.
     if let Some(p) = &args.vehicle_file {
         if p.extension().and_then(|e| e.to_str()) != Some("toml") {
@@ -317,6 +314,9 @@ pub fn run(args: TripArgs) -> Result<(), CliError> {
     if let Some(p) = &args.timeseries {
         timeseries_format(p)?;
     }
+    let config = args
+        .config()
+        .map_err(|e| CliError::input(crate::sim::config::ConfigError::from(e)))?;
     let keep_records = args.timeseries.is_some();
     let outcome = simulate(config, &args.set, keep_records)?;
     for n in &outcome.notes {
@@ -395,7 +395,7 @@ pub fn simulate(
         ));
     }
     let mut records: Vec<StepRecord> = Vec::new();
-    let bench = config.bench.is_bench();
+    let bench = config.bench.is_us();
     let summary = if keep_records || bench {
         records.reserve(trip.route.steps());
         run_trip(&trip.vehicle, &trip.route, &trip.conditions, &mut records)
@@ -452,11 +452,7 @@ impl TripOutcome {
         let w = WithLosses {
             inputs: &self.config,
             summary: &self.summary,
-            bench: self
-                .config
-                .bench
-                .is_bench()
-                .then(|| self.config.bench.name()),
+            bench: self.config.bench.is_us().then(|| self.config.bench.name()),
             losses: self.losses.as_ref(),
         };
         Ok(serde_json::to_string_pretty(&w).map_err(CliError::runtime)? + "\n")
@@ -536,26 +532,23 @@ fn summary_table(c: &TripConfig, cycle: &str, set: &str, s: &TripSummary) -> Str
     // A bench or a certification run says so, with the temperature it ran
     // at, instead of the season and climate it does not use.
     let at = |what: String| (what, format!("{:.1} °C", s.mean_ambient_c));
-    let (when, place) = if c.bench.is_bench() {
-        at(format!("bench {}", c.bench.name()))
-    } else {
-        match c.conditions {
-            ConditionsPreset::TypeApproval => at("type approval".into()),
-            ConditionsPreset::Certification => at("certification".into()),
-            ConditionsPreset::RealWorld => (when, c.climate.clone()),
-        }
+    let (when, place) = match c.bench {
+        Bench::Road => (when, c.climate.clone()),
+        Bench::TypeApproval => at("type approval".into()),
+        Bench::Certification => at("certification".into()),
+        b => at(format!("bench {}", b.name())),
     };
-    let terrain = match c.conditions {
-        ConditionsPreset::Certification => "mission".to_string(),
-        _ if c.bench.is_bench() => "flat".to_string(),
+    let terrain = match c.bench {
+        Bench::Certification => "mission".to_string(),
+        b if b.is_us() => "flat".to_string(),
         _ => format!("{:?}", c.terrain).to_lowercase(),
     };
     // The cold test runs its cycle until the battery is spent, or
     // `cold_cycles` times (MODEL.md §16.1): say how many cycles of which
     // it ran, and that its end is the procedure's.
-    let (cycle, status) = if c.bench == crate::sim::bench::Bench::EpaCold {
+    let (cycle, status) = if let Bench::EpaCold { cycles } = c.bench {
         let base = c.cycle_spec().map(|s| s.to_string()).unwrap_or_default();
-        let depleting = if c.cold_cycles.is_none() {
+        let depleting = if cycles.is_none() {
             ", charge-depleting"
         } else {
             ""

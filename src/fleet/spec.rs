@@ -8,7 +8,7 @@
 use super::FleetError;
 use crate::climate::Season;
 use crate::cycles::Driver;
-use crate::sim::config::ConditionsPreset;
+use crate::sim::bench::Bench;
 use crate::sim::Variant;
 use crate::sweep::{is_directory_name, Location};
 use serde::Deserialize;
@@ -35,16 +35,16 @@ pub const BEV: &str = "bev";
 /// Cycles that may count as the data-sheet (type-approval) figure, each
 /// with the bench that measures it: the type-approval bench's WLTC and
 /// NEDC, and the VECTO missions of the heavy trucks' certification bench.
-pub const TYPE_APPROVAL_CYCLES: [(&str, ConditionsPreset); 4] = [
-    ("wltc_class3b", ConditionsPreset::TypeApproval),
-    ("nedc", ConditionsPreset::TypeApproval),
-    ("vecto_long_haul", ConditionsPreset::Certification),
-    ("vecto_regional_delivery", ConditionsPreset::Certification),
+pub const TYPE_APPROVAL_CYCLES: [(&str, Bench); 4] = [
+    ("wltc_class3b", Bench::TypeApproval),
+    ("nedc", Bench::TypeApproval),
+    ("vecto_long_haul", Bench::Certification),
+    ("vecto_regional_delivery", Bench::Certification),
 ];
 
 /// The bench on which the data-sheet cycle `cycle` is measured (its
 /// `conditions`), from [`TYPE_APPROVAL_CYCLES`]; `None` for another cycle.
-pub fn data_sheet_bench(cycle: &str) -> Option<ConditionsPreset> {
+pub fn data_sheet_bench(cycle: &str) -> Option<Bench> {
     TYPE_APPROVAL_CYCLES
         .iter()
         .find(|(c, _)| *c == cycle)

@@ -5,7 +5,7 @@
 //! specs (`[base]` and the axes use its field names); [`TripConfig::resolve`]
 //! checks everything and reads the files it names, so nothing fails later.
 
-use super::bench::Bench;
+use super::bench::{Bench, ConditionsPreset, UsBench, MAX_COLD_CYCLES};
 use super::{Conditions, Extensions, HeatingStrategy, Route, Variant};
 use crate::climate::{Climate, ClimateError, Daylight, Season};
 use crate::cycles::{Cycle, CycleError, CycleSpec, Driver, PROFILE_SUFFIX};
@@ -26,47 +26,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Road conditions of a trip.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum ConditionsPreset {
-    /// Real-world conditions from climate, season and terrain (default).
-    #[default]
-    RealWorld,
-    /// Type-approval bench: 23 °C, flat, accessories off, tires warm, minimum
-    /// payload (0 kg), battery at 23 °C, no battery heating.
-    TypeApproval,
-    /// Heavy-truck certification bench (VECTO): the mission on its own road
-    /// profile at its reference payload, 25 °C, warm tires, constant
-    /// mission-average accessories, no battery heating
-    /// ([`super::certification`]).
-    Certification,
-}
-
-impl ConditionsPreset {
-    /// Every preset's name, in declaration order.
-    pub const NAMES: [&'static str; 3] = ["real_world", "type_approval", "certification"];
-
-    /// Name as in specs and in the summary's `conditions` column.
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-
-    /// A test bench (type approval or certification), not the road.
-    pub fn is_bench(self) -> bool {
-        self != ConditionsPreset::RealWorld
-    }
-
-    /// The bench's constant ambient (and battery) temperature, °C.
-    fn bench_ambient_c(self) -> Option<f64> {
-        match self {
-            ConditionsPreset::RealWorld => None,
-            ConditionsPreset::TypeApproval => Some(TYPE_APPROVAL_AMBIENT_C),
-            ConditionsPreset::Certification => Some(super::certification::CERTIFICATION_AMBIENT_C),
-        }
-    }
-}
-
 /// Terrain kinds of MODEL.md §3.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -86,9 +45,10 @@ pub enum TerrainKind {
     Mission,
 }
 
-/// One trip, by name. Every field has a default; see each field.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// One trip, by name. Every field has a default; see each field. Its
+/// serde form spells the bench as the spec's three keys `conditions`,
+/// `bench` and `cold_cycles`, in this order among the others.
+#[derive(Debug, Clone, PartialEq)]
 pub struct TripConfig {
     /// Vehicle preset name (`small_car`, `big_car`, `small_truck`, `big_truck`) or a path to a vehicle TOML file.
     pub vehicle: String,
@@ -149,17 +109,13 @@ pub struct TripConfig {
     pub weather_tire_temperature: Option<bool>,
     /// Step, s (1).
     pub dt_s: f64,
-    /// Real-world or type-approval bench conditions.
-    pub conditions: ConditionsPreset,
-    /// A US dynamometer bench (MODEL.md §14.4), or none.
+    /// Where the trip runs: the road (default) or one bench, the
+    /// `epa_cold` one with its cycle count (spec keys `conditions`,
+    /// `bench`, `cold_cycles`; [`Bench::from_spec`]).
     pub bench: Bench,
     /// Where the cabin starts (`ambient`, `setpoint` or °C; MODEL.md
     /// §16.1): default `ambient` (on `epa_cold` the soak temperature).
     pub cabin_start: Option<CabinStart>,
-    /// `epa_cold` only: the number of UDDS cycles, each followed by a 10 min
-    /// key-off soak (`2`: the MY2025 form); default: charge-depleting, until
-    /// the usable energy is used (MODEL.md §16.1).
-    pub cold_cycles: Option<u32>,
     /// Greenhouse-gas factor set, MODEL.md §13.5 (`default`, `range_low`, `range_high`).
     pub ghg_preset: String,
     /// Pathway of the drive's energy carrier (default: the drive's, `grid` for the BEV).
@@ -202,15 +158,164 @@ impl Default for TripConfig {
             battery_thermal_management: None,
             weather_tire_temperature: None,
             dt_s: 1.0,
-            conditions: ConditionsPreset::RealWorld,
-            bench: Bench::None,
+            bench: Bench::Road,
             cabin_start: None,
-            cold_cycles: None,
             ghg_preset: "default".into(),
             ghg_pathway: None,
             ng_basis: None,
             ghg: BTreeMap::new(),
         }
+    }
+}
+
+/// The serde form of a [`TripConfig`], as specs, `[base]`, sweep axes,
+/// `trip --json` and the Python bindings spell it: field by field the
+/// same, with the bench as its three keys `conditions`, `bench` and
+/// `cold_cycles` (joined by [`Bench::from_spec`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default, rename = "TripConfig")]
+pub(crate) struct TripSpec {
+    vehicle: String,
+    drive: Option<DriveKind>,
+    driver: Driver,
+    cycle: Option<String>,
+    season: Season,
+    month: Option<u32>,
+    day: Option<u32>,
+    departure_h: Option<f64>,
+    climate: String,
+    sunrise_h: Option<f64>,
+    sunset_h: Option<f64>,
+    terrain: TerrainKind,
+    mean_abs_grade: f64,
+    profile_file: Option<String>,
+    profile_beyond_end: BeyondEnd,
+    seed: u64,
+    surface: Surface,
+    base_altitude_m: f64,
+    head_wind_mps: f64,
+    air_density_uses_temperature: bool,
+    heating: HeatingStrategy,
+    start_soc: Option<f64>,
+    technology_year: f64,
+    variant: Variant,
+    cabin_climate: Option<bool>,
+    battery_thermal_management: Option<bool>,
+    weather_tire_temperature: Option<bool>,
+    dt_s: f64,
+    conditions: ConditionsPreset,
+    bench: UsBench,
+    cabin_start: Option<CabinStart>,
+    cold_cycles: Option<u32>,
+    ghg_preset: String,
+    ghg_pathway: Option<Pathway>,
+    ng_basis: Option<NgBasis>,
+    ghg: BTreeMap<String, f64>,
+}
+
+impl Default for TripSpec {
+    fn default() -> Self {
+        TripConfig::default().into()
+    }
+}
+
+impl From<TripConfig> for TripSpec {
+    fn from(c: TripConfig) -> Self {
+        let (conditions, bench, cold_cycles) = c.bench.spec();
+        Self {
+            vehicle: c.vehicle,
+            drive: c.drive,
+            driver: c.driver,
+            cycle: c.cycle,
+            season: c.season,
+            month: c.month,
+            day: c.day,
+            departure_h: c.departure_h,
+            climate: c.climate,
+            sunrise_h: c.sunrise_h,
+            sunset_h: c.sunset_h,
+            terrain: c.terrain,
+            mean_abs_grade: c.mean_abs_grade,
+            profile_file: c.profile_file,
+            profile_beyond_end: c.profile_beyond_end,
+            seed: c.seed,
+            surface: c.surface,
+            base_altitude_m: c.base_altitude_m,
+            head_wind_mps: c.head_wind_mps,
+            air_density_uses_temperature: c.air_density_uses_temperature,
+            heating: c.heating,
+            start_soc: c.start_soc,
+            technology_year: c.technology_year,
+            variant: c.variant,
+            cabin_climate: c.cabin_climate,
+            battery_thermal_management: c.battery_thermal_management,
+            weather_tire_temperature: c.weather_tire_temperature,
+            dt_s: c.dt_s,
+            conditions,
+            bench,
+            cabin_start: c.cabin_start,
+            cold_cycles,
+            ghg_preset: c.ghg_preset,
+            ghg_pathway: c.ghg_pathway,
+            ng_basis: c.ng_basis,
+            ghg: c.ghg,
+        }
+    }
+}
+
+impl TryFrom<TripSpec> for TripConfig {
+    type Error = ParamError;
+    fn try_from(s: TripSpec) -> Result<Self, ParamError> {
+        Ok(Self {
+            vehicle: s.vehicle,
+            drive: s.drive,
+            driver: s.driver,
+            cycle: s.cycle,
+            season: s.season,
+            month: s.month,
+            day: s.day,
+            departure_h: s.departure_h,
+            climate: s.climate,
+            sunrise_h: s.sunrise_h,
+            sunset_h: s.sunset_h,
+            terrain: s.terrain,
+            mean_abs_grade: s.mean_abs_grade,
+            profile_file: s.profile_file,
+            profile_beyond_end: s.profile_beyond_end,
+            seed: s.seed,
+            surface: s.surface,
+            base_altitude_m: s.base_altitude_m,
+            head_wind_mps: s.head_wind_mps,
+            air_density_uses_temperature: s.air_density_uses_temperature,
+            heating: s.heating,
+            start_soc: s.start_soc,
+            technology_year: s.technology_year,
+            variant: s.variant,
+            cabin_climate: s.cabin_climate,
+            battery_thermal_management: s.battery_thermal_management,
+            weather_tire_temperature: s.weather_tire_temperature,
+            dt_s: s.dt_s,
+            bench: Bench::from_spec(s.conditions, s.bench, s.cold_cycles)?,
+            cabin_start: s.cabin_start,
+            ghg_preset: s.ghg_preset,
+            ghg_pathway: s.ghg_pathway,
+            ng_basis: s.ng_basis,
+            ghg: s.ghg,
+        })
+    }
+}
+
+impl Serialize for TripConfig {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        TripSpec::from(self.clone()).serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for TripConfig {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        TripSpec::deserialize(deserializer)?
+            .try_into()
+            .map_err(serde::de::Error::custom)
     }
 }
 
@@ -661,21 +766,14 @@ impl TripConfig {
         })
     }
 
-    /// `v` as this trip's conditions load it: the test set-up of a US bench
-    /// ([`Bench::vehicle`]); on the type-approval bench without payload, on
-    /// the certification bench at the mission's reference payload with its
-    /// constant accessories; on the road as built.
+    /// `v` as this trip's bench loads it ([`Bench::vehicle`]; the
+    /// certification bench's mission is the trip's cycle).
     pub fn bench_vehicle(&self, v: Vehicle) -> Result<Vehicle, ConfigError> {
-        if self.bench.is_bench() {
-            return Ok(self.bench.vehicle(v)?);
-        }
-        match self.conditions {
-            ConditionsPreset::RealWorld => Ok(v),
-            ConditionsPreset::TypeApproval => Ok(v.with_payload(0.0)),
-            ConditionsPreset::Certification => {
-                super::certification::bench_vehicle(v, &self.cycle_spec()?)
-            }
-        }
+        let mission = match self.bench {
+            Bench::Certification => Some(self.cycle_spec()?),
+            _ => None,
+        };
+        Ok(self.bench.vehicle(v, mission.as_ref())?)
     }
 
     /// The vehicle-independent conditions.
@@ -719,15 +817,7 @@ impl TripConfig {
             DriveParams::Fcev(f) => f.fuel_cell.soc_target,
             DriveParams::Cng(_) => 1.0,
         };
-        if self.bench.is_bench() {
-            if self.conditions == ConditionsPreset::TypeApproval {
-                return Err(ParamError::new(
-                    "bench",
-                    self.bench.name(),
-                    "none with conditions = \"type_approval\" (one bench at a time)",
-                )
-                .into());
-            }
+        if self.bench.is_us() {
             let b = self.bench;
             return Ok(Conditions {
                 surface: Surface::Asphalt,
@@ -743,14 +833,15 @@ impl TripConfig {
                 },
                 accessories_on: true,
                 warm_tires: true,
-                battery_start_c: Some(b.ambient_c()),
+                battery_start_c: b.ambient_c(),
                 air_density_kgpm3: Some(b.air_density_kgpm3()),
                 cabin_start: self.cabin_start.unwrap_or_default(),
-                cold_tyre_factor: (b == Bench::EpaCold).then(|| b.rolling_factor()),
+                cold_tyre_factor: matches!(b, Bench::EpaCold { .. }).then(|| b.rolling_factor()),
                 ghg,
             });
         }
-        let bench = self.conditions.is_bench();
+        // The type-approval or certification bench.
+        let bench = !self.bench.is_road();
         Ok(Conditions {
             surface: self.surface,
             base_altitude_m: self.base_altitude_m,
@@ -773,9 +864,9 @@ impl TripConfig {
                 self.extensions()
             },
             // The certification bench runs its constant mission averages.
-            accessories_on: self.conditions != ConditionsPreset::TypeApproval,
+            accessories_on: self.bench != Bench::TypeApproval,
             warm_tires: bench,
-            battery_start_c: self.conditions.bench_ambient_c(),
+            battery_start_c: self.bench.ambient_c(),
             air_density_kgpm3: None,
             cabin_start: self.cabin_start.unwrap_or_default(),
             cold_tyre_factor: None,
@@ -804,18 +895,16 @@ impl TripConfig {
         let spec = self.cycle_spec()?;
         self.bench.check_cycle(&spec)?;
         let cycle = spec.load(base_dir)?;
-        let us_bench = self.bench.is_bench();
-        let profile = match (self.conditions, self.terrain) {
+        let us_bench = self.bench.is_us();
+        let profile = match (self.bench, self.terrain) {
             // A US dynamometer bench is flat.
             _ if us_bench => ElevationProfile::flat(),
             // VECTO runs each mission on its own road profile, whatever the
             // spec's terrain.
-            (ConditionsPreset::Certification, _) | (_, TerrainKind::Mission) => {
+            (Bench::Certification, _) | (_, TerrainKind::Mission) => {
                 mission_profile(&self.cycle_spec()?, base_dir)?
             }
-            (ConditionsPreset::TypeApproval, _) | (_, TerrainKind::Flat) => {
-                ElevationProfile::flat()
-            }
+            (Bench::TypeApproval, _) | (_, TerrainKind::Flat) => ElevationProfile::flat(),
             (_, TerrainKind::Hilly) => ElevationProfile::hilly(
                 cycle.distance_m(),
                 self.mean_abs_grade,
@@ -871,12 +960,7 @@ impl TripConfig {
                 .into())
             }
         };
-        let bench_ambient_c = if self.bench.is_bench() {
-            Some(self.bench.ambient_c())
-        } else {
-            self.conditions.bench_ambient_c()
-        };
-        let ambient = if let Some(ambient_c) = bench_ambient_c {
+        let ambient = if let Some(ambient_c) = self.bench.ambient_c() {
             super::Ambient::Fixed {
                 ambient_c,
                 daylight: true,
@@ -889,34 +973,14 @@ impl TripConfig {
             }
         };
         let route = Route::new(&cycle, self.dt_s, Arc::new(profile), ambient);
-        match (self.bench, self.cold_cycles) {
-            (Bench::EpaCold, n) => {
-                let n = match n {
-                    Some(n) if (1..=MAX_COLD_CYCLES).contains(&n) => n,
-                    Some(n) => {
-                        return Err(ParamError::new(
-                            "cold_cycles",
-                            n,
-                            format!("1 <= x <= {MAX_COLD_CYCLES} (or absent: charge-depleting)"),
-                        )
-                        .into())
-                    }
-                    None => MAX_COLD_CYCLES,
-                };
-                Ok(super::bench::cold_sequence(&route, n as usize))
+        Ok(match self.bench {
+            Bench::EpaCold { cycles } => {
+                super::bench::cold_sequence(&route, cycles.unwrap_or(MAX_COLD_CYCLES) as usize)
             }
-            (_, Some(n)) => {
-                Err(ParamError::new("cold_cycles", n, "absent unless bench = \"epa_cold\"").into())
-            }
-            (_, None) => Ok(route),
-        }
+            _ => route,
+        })
     }
 }
-
-/// The cold test's cycles at most (and its charge-depleting sequence's
-/// length: the usable energy runs out first for any pack of ≤ 100 kWh at
-/// ≥ 140 Wh/km over 60 × 11.99 km).
-pub const MAX_COLD_CYCLES: u32 = 60;
 
 /// The `mission` terrain of `spec`: the road profiles of its cycles in
 /// driving order, appended end to end ([`ElevationProfile::sequence`]).
@@ -986,9 +1050,6 @@ pub fn mission_profile(spec: &CycleSpec, base_dir: &Path) -> Result<ElevationPro
     Ok(ElevationProfile::sequence(&parts))
 }
 
-/// Ambient and battery temperature of the type-approval bench, °C.
-pub const TYPE_APPROVAL_AMBIENT_C: f64 = 23.0;
-
 /// Every vehicle preset name, for messages.
 pub fn vehicle_names() -> &'static [&'static str] {
     &PRESET_NAMES
@@ -997,4 +1058,55 @@ pub fn vehicle_names() -> &'static [&'static str] {
 /// The cycle spec of a driver type (MODEL.md §10, §13.2).
 pub fn driver_cycle_spec(driver: Driver) -> &'static str {
     driver.cycle_spec()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_bench_is_written_and_read_as_the_spec_keys() {
+        let c = TripConfig {
+            bench: Bench::EpaCold { cycles: Some(2) },
+            ..TripConfig::default()
+        };
+        let v = serde_json::to_value(&c).unwrap();
+        assert_eq!(v["conditions"], "real_world");
+        assert_eq!(v["bench"], "epa_cold");
+        assert_eq!(v["cold_cycles"], 2);
+        // The serde form keeps the field order of the spec (the cell id of
+        // `trip --timeseries` hashes its JSON).
+        let text = serde_json::to_string(&c).unwrap();
+        let at: Vec<usize> = crate::sweep::TRIP_FIELDS
+            .iter()
+            .map(|f| text.find(&format!("\"{f}\":")).unwrap())
+            .collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "{text}");
+        assert_eq!(serde_json::from_value::<TripConfig>(v).unwrap(), c);
+        let t = toml::Table::try_from(TripConfig::default()).unwrap();
+        assert_eq!(t["conditions"].as_str(), Some("real_world"));
+        assert_eq!(t["bench"].as_str(), Some("none"));
+        assert!(!t.contains_key("cold_cycles"));
+    }
+
+    #[test]
+    fn two_benches_do_not_deserialize() {
+        let t: toml::Table = "conditions = \"type_approval\"\nbench = \"epa\""
+            .parse()
+            .unwrap();
+        let e = t.try_into::<TripConfig>().unwrap_err();
+        assert_eq!(
+            e.message().trim_end(),
+            ParamError::new(
+                "bench",
+                "epa",
+                "none with conditions = \"type_approval\" (one bench at a time)"
+            )
+            .to_string()
+        );
+        // The spec form alone takes each value (the per-value type check).
+        let t: toml::Table = "cold_cycles = 2".parse().unwrap();
+        assert!(t.clone().try_into::<TripSpec>().is_ok());
+        assert!(t.try_into::<TripConfig>().is_err());
+    }
 }

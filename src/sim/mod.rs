@@ -8,7 +8,6 @@
 
 pub mod bench;
 pub mod calibrate;
-pub mod certification;
 pub mod config;
 mod emissions;
 pub mod record;
@@ -533,7 +532,8 @@ fn run_candidates<D: SharedPass>(
 
 #[cfg(test)]
 mod tests {
-    use super::config::{ConditionsPreset, TerrainKind, TripConfig};
+    use super::bench::Bench;
+    use super::config::{TerrainKind, TripConfig};
     use super::record::{NoRecord, StepRecord};
     use super::*;
     use crate::climate::Season;
@@ -579,7 +579,7 @@ mod tests {
             ..TripConfig::default()
         });
         out.push(TripConfig {
-            conditions: ConditionsPreset::TypeApproval,
+            bench: Bench::TypeApproval,
             ..TripConfig::default()
         });
         out

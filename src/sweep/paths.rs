@@ -1,12 +1,12 @@
 //! Parameter paths: which names a spec may set, what each one affects
 //! (the trip, the vehicle, the route), suggestions for typos, and the
-//! per-value type check against [`TripConfig`] and [`VehicleSpec`]. Pure.
+//! per-value type check against [`crate::sim::config::TripConfig`] and [`VehicleSpec`]. Pure.
 
 use super::cell::ParamValue;
 use crate::model::vehicle::VehicleSpec;
-use crate::sim::config::TripConfig;
+use crate::sim::config::TripSpec;
 
-/// Every field of [`TripConfig`], by its serde name (a test keeps this in
+/// Every field of [`crate::sim::config::TripConfig`], by its serde name (a test keeps this in
 /// step with the struct).
 pub const TRIP_FIELDS: [&str; 36] = [
     "vehicle",
@@ -107,8 +107,8 @@ pub fn choices(field: &str) -> Option<&'static [&'static str]> {
         "surface" => &["asphalt", "concrete", "cobblestone", "unpaved"],
         "heating" => &["none", "preheat", "en_route", "auto", "optimal"],
         "variant" => &["paper2021", "extended"],
-        "conditions" => &crate::sim::config::ConditionsPreset::NAMES,
-        "bench" => &crate::sim::bench::Bench::NAMES,
+        "conditions" => &crate::sim::bench::ConditionsPreset::NAMES,
+        "bench" => &crate::sim::bench::UsBench::NAMES,
         "ghg_preset" => &crate::ghg::PRESET_NAMES,
         "ghg_pathway" => &crate::ghg::Pathway::NAMES,
         "ng_basis" => &crate::ghg::NgBasis::NAMES,
@@ -187,7 +187,8 @@ pub fn check_trip_value(field: &str, value: &ParamValue) -> Result<(), String> {
     }
     let mut t = toml::Table::new();
     t.insert(field.to_string(), value.to_toml());
-    match t.try_into::<TripConfig>() {
+    // The spec form: one value alone, without the fields it combines with.
+    match t.try_into::<TripSpec>() {
         Ok(_) => Ok(()),
         Err(e) => Err(format!(
             "{shown}: {} (got {})",
@@ -283,7 +284,7 @@ pub fn check_vehicle_value(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::config::vehicle_toml;
+    use crate::sim::config::{vehicle_toml, TripConfig};
     use crate::suggest::edit_distance;
     use std::path::Path;
 

@@ -136,7 +136,7 @@ impl Core {
         // On the certification bench the mission sets the payload, so the
         // vehicle depends on the driver and cycle too (only then: other
         // sweeps keep sharing one vehicle across drivers).
-        let certification = |v: &ParamValue| matches!(v, ParamValue::Str(s) if **s == *crate::sim::config::ConditionsPreset::Certification.name());
+        let certification = |v: &ParamValue| matches!(v, ParamValue::Str(s) if **s == *crate::sim::bench::Bench::Certification.name());
         let uses_certification = grid
             .base()
             .iter()

@@ -2,7 +2,7 @@
 //! and its place), reference specs, ids, resolution.
 
 use super::*;
-use crate::sim::config::ConditionsPreset;
+use crate::sim::bench::Bench;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -371,8 +371,8 @@ fn reference_specs_load_with_expected_sizes() {
         assert_eq!(t.vehicle.chassis.payload_kg, 0.0);
         assert!(!t.conditions.accessories_on);
         assert_eq!(
-            r.config(&p.grid.cell(i)).unwrap().conditions,
-            ConditionsPreset::TypeApproval
+            r.config(&p.grid.cell(i)).unwrap().bench,
+            Bench::TypeApproval
         );
     }
 }

@@ -20,7 +20,7 @@ use super::FleetError;
 use evsweep::fleet::compute::{GhgRate, Rates};
 use evsweep::fleet::{data_sheet_bench, FleetSpec, BEV};
 use evsweep::output::{Manifest, MANIFEST_FILE, SUMMARY_COLUMNS, SUMMARY_TABLE};
-use evsweep::sim::config::ConditionsPreset;
+use evsweep::sim::bench::Bench;
 use evsweep::sim::config::TripConfig;
 use evsweep::sweep::Location;
 use polars::prelude::*;
@@ -508,12 +508,14 @@ pub(crate) fn fleet_rates(
             // its certification bench on a VECTO mission).
             let cycle = &class.type_approval_cycle;
             // Checked when the fleet spec was read.
-            let bench = data_sheet_bench(cycle).unwrap_or(ConditionsPreset::TypeApproval);
+            let (key, bench) = data_sheet_bench(cycle)
+                .unwrap_or(Bench::TypeApproval)
+                .spec_field();
             let c = ta.consumption(&[
                 ("vehicle", class.vehicle.clone()),
                 ("cycle", cycle.clone()),
                 ("technology_year", year_text.clone()),
-                ("conditions", bench.name().into()),
+                (key, bench.into()),
                 ("variant", variant.into()),
             ])?;
             ta_by_year.push(c / 100.0);

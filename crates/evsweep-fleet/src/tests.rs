@@ -595,7 +595,7 @@ fn a_bad_fleet_mix_is_refused() {
 #[test]
 fn data_sheet_cycles_name_their_bench() {
     use evsweep::fleet::data_sheet_bench;
-    use evsweep::sim::config::ConditionsPreset as C;
+    use evsweep::sim::bench::Bench as C;
     // The heavy trucks' figure is their VECTO certification; the cars' the
     // type-approval bench's WLTC or NEDC; nothing else is a data-sheet cycle.
     assert_eq!(data_sheet_bench("vecto_long_haul"), Some(C::Certification));

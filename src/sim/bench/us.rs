@@ -1,29 +1,17 @@
-//! The US dynamometer benches of MODEL.md §14.4: what each sets on the
-//! vehicle (test mass, what turns on the rolls, the auxiliaries) and on the
-//! conditions (cell temperature, the road load's density, warm tires).
+//! The US dynamometer benches of MODEL.md §14.4 (`epa`, `epa_sc03`,
+//! `epa_cold`): what each sets on the vehicle (test mass, what turns on
+//! the rolls, the auxiliaries) and on the conditions (cell temperature, the
+//! road load's density, warm tires), the cold test's sequence, and where a
+//! bench trip's wall-side energy goes.
 
+use super::Bench;
 use crate::cycles::CycleSpec;
 use crate::model::forces::{
     coastdown_reference_density_kgpm3, ideal_gas_density_kgpm3, COASTDOWN_REF_PRESSURE_PA,
 };
 use crate::model::vehicle::Vehicle;
 use crate::model::ParamError;
-use serde::{Deserialize, Serialize};
-
-/// A dynamometer bench (`bench = "epa"`), or none (the road).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum Bench {
-    /// No bench: the road, or the type-approval bench of `conditions`.
-    #[default]
-    None,
-    /// The 25 °C test (SAE J1634, 40 CFR 600.116-12): climate control off.
-    Epa,
-    /// SC03: 35 °C, solar load, A/C at maximum (40 CFR 86.160/86.161).
-    EpaSc03,
-    /// The 20 °F (−6.7 °C) cold test, heater on (40 CFR 1066.710).
-    EpaCold,
-}
+use serde::Serialize;
 
 /// Tyre rolling-resistance correction per K (ECE R117 / ISO 28580 for
 /// passenger tyres), used for the cold cell's road (MODEL.md §14.4).
@@ -32,32 +20,25 @@ pub const TYRE_CORRECTION_PER_K: f64 = 0.008;
 const COASTDOWN_REF_C: f64 = 20.0;
 /// Cabin setpoint of the cold test's heater, °C (**Decision** §14.4).
 const COLD_CABIN_SETPOINT_C: f64 = 22.0;
+/// Cell temperature of the 75 °F test (its 20–30 °C as 25 °C), °C.
+pub(super) const EPA_AMBIENT_C: f64 = 25.0;
+/// SC03's 95 °F, °C.
+pub(super) const SC03_AMBIENT_C: f64 = 35.0;
+/// The cold test's 20 °F, °C.
+pub(super) const COLD_AMBIENT_C: f64 = -6.7;
 
 impl Bench {
-    /// Every bench's name, in declaration order.
-    pub const NAMES: [&'static str; 4] = ["none", "epa", "epa_sc03", "epa_cold"];
-
-    /// Name as in specs.
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-
-    /// Whether this is a bench at all.
-    pub fn is_bench(self) -> bool {
-        self != Bench::None
-    }
-
     /// The cycles the bench's procedure drives (MODEL.md §14.4), the first
     /// being the one a trip without a cycle runs: the 25 °C test's city,
     /// highway and US06 cycles, SC03, and the cold test's UDDS (its
     /// charge-depleting sequence is made of UDDS, [`cold_sequence`]). Empty
-    /// for the road, which drives any cycle.
+    /// for the road and the European benches, which drive any cycle.
     pub fn procedure_cycles(self) -> &'static [&'static str] {
         match self {
-            Bench::None => &[],
+            Bench::Road | Bench::TypeApproval | Bench::Certification => &[],
             Bench::Epa => &["udds", "hwfet", "us06"],
             Bench::EpaSc03 => &["sc03"],
-            Bench::EpaCold => &["udds"],
+            Bench::EpaCold { .. } => &["udds"],
         }
     }
 
@@ -88,49 +69,42 @@ impl Bench {
         ))
     }
 
-    /// Cell (and soak) temperature, °C: the 75 °F test's 20–30 °C as 25 °C,
-    /// SC03's 95 °F, the cold test's 20 °F.
-    pub fn ambient_c(self) -> f64 {
-        match self {
-            Bench::None | Bench::Epa => 25.0,
-            Bench::EpaSc03 => 35.0,
-            Bench::EpaCold => -6.7,
-        }
-    }
-
     /// Whether the §8 Extension cabin model runs (SC03 and cold test).
     pub fn cabin_climate(self) -> bool {
-        matches!(self, Bench::EpaSc03 | Bench::EpaCold)
+        matches!(self, Bench::EpaSc03 | Bench::EpaCold { .. })
     }
 
-    /// The air density the road load's F2 (or c_w·A) meets, kg/m³: ρ_ref
-    /// (the dyno applies the target coefficients unscaled, MODEL.md §14.1);
-    /// the cold cell's road at −6.7 °C and 98.21 kPa (**Decision** §14.4).
+    /// The air density the road load's F2 (or c_w·A) meets on a US bench,
+    /// kg/m³: ρ_ref (the dyno applies the target coefficients unscaled,
+    /// MODEL.md §14.1); the cold cell's road at −6.7 °C and 98.21 kPa
+    /// (**Decision** §14.4).
     pub fn air_density_kgpm3(self) -> f64 {
         match self {
-            Bench::EpaCold => ideal_gas_density_kgpm3(COASTDOWN_REF_PRESSURE_PA, self.ambient_c()),
+            Bench::EpaCold { .. } => {
+                ideal_gas_density_kgpm3(COASTDOWN_REF_PRESSURE_PA, COLD_AMBIENT_C)
+            }
             _ => coastdown_reference_density_kgpm3(),
         }
     }
 
-    /// Factor on F0 (the warm rolling resistance): 1, and on the cold
-    /// bench `1 + 0.008/K·(20 − (−6.7)) K` = 1.2136 (**Decision** §14.4).
+    /// Factor on F0 (the warm rolling resistance) on a US bench: 1, and on
+    /// the cold bench `1 + 0.008/K·(20 − (−6.7)) K` = 1.2136 (**Decision**
+    /// §14.4).
     pub fn rolling_factor(self) -> f64 {
         match self {
-            Bench::EpaCold => 1.0 + TYRE_CORRECTION_PER_K * (COASTDOWN_REF_C - self.ambient_c()),
+            Bench::EpaCold { .. } => {
+                1.0 + TYRE_CORRECTION_PER_K * (COASTDOWN_REF_C - COLD_AMBIENT_C)
+            }
             _ => 1.0,
         }
     }
 
-    /// The vehicle as this bench tests it: mass = test mass (ETW), f_rot of
+    /// The vehicle as a US bench tests it: mass = test mass (ETW), f_rot of
     /// what turns on the rolls, §8's climate lines off (the cabin model
     /// serves SC03 and the cold test), the base load in place of the other
     /// lines where the vehicle has one, F0 scaled for the cold cell and
-    /// the heater's setpoint. No bench: unchanged.
-    pub fn vehicle(self, mut v: Vehicle) -> Result<Vehicle, ParamError> {
-        if !self.is_bench() {
-            return Ok(v);
-        }
+    /// the heater's setpoint.
+    pub(super) fn us_vehicle(self, mut v: Vehicle) -> Result<Vehicle, ParamError> {
         v.chassis.mass_kg = v.chassis.test_mass_kg;
         v.chassis.rotating_mass_factor = v.chassis.bench_rotating_mass_factor;
         let mut accessories = v.chassis.accessories.clone();
@@ -149,7 +123,7 @@ impl Bench {
         for c in &mut v.chassis.tire.c_warm {
             *c *= f;
         }
-        if self == Bench::EpaCold {
+        if let Bench::EpaCold { .. } = self {
             cabin.heating_setpoint_c = COLD_CABIN_SETPOINT_C;
         }
         v.with_accessories(accessories, cabin)
@@ -165,7 +139,7 @@ pub const COLD_SOAK_S: f64 = 600.0;
 /// [`COLD_SOAK_S`] key-off soak at standstill (MODEL.md §16.1). One cycle
 /// is the route itself. The trip ends where the battery's usable energy
 /// runs out; the result is the energy per km of the whole sequence.
-pub fn cold_sequence(route: &super::Route, cycles: usize) -> super::Route {
+pub fn cold_sequence(route: &crate::sim::Route, cycles: usize) -> crate::sim::Route {
     if cycles <= 1 {
         return route.clone();
     }
@@ -220,7 +194,7 @@ impl LossBreakdown {
     /// From a trip's `records` at step `dt_s`, its net stored energy and
     /// the vehicle's charge and charger efficiencies.
     pub fn from_records(
-        records: &[super::record::StepRecord],
+        records: &[crate::sim::record::StepRecord],
         dt_s: f64,
         net_stored_kwh: f64,
         eta_charge: f64,
@@ -257,49 +231,31 @@ mod tests {
     #[test]
     fn cold_cell_factors() {
         // MODEL.md §14.4: ×1.1002 on F2, ×1.2136 on F0.
-        let rho = Bench::EpaCold.air_density_kgpm3() / Bench::Epa.air_density_kgpm3();
+        let cold = Bench::EpaCold { cycles: None };
+        let rho = cold.air_density_kgpm3() / Bench::Epa.air_density_kgpm3();
         assert_relative_eq!(rho, 1.1002, epsilon = 5e-5);
-        assert_relative_eq!(Bench::EpaCold.rolling_factor(), 1.2136, epsilon = 1e-12);
+        assert_relative_eq!(cold.rolling_factor(), 1.2136, epsilon = 1e-12);
         assert_eq!(Bench::Epa.rolling_factor(), 1.0);
-    }
-
-    #[test]
-    fn names_are_the_spec_names() {
-        use crate::sim::config::ConditionsPreset as C;
-        let benches = [Bench::None, Bench::Epa, Bench::EpaSc03, Bench::EpaCold];
-        for (b, n) in benches.iter().zip(Bench::NAMES) {
-            assert_eq!(serde_json::to_string(b).unwrap(), format!("\"{n}\""));
-            assert_eq!(b.name(), n);
-        }
-        for (c, n) in [C::RealWorld, C::TypeApproval, C::Certification]
-            .iter()
-            .zip(C::NAMES)
-        {
-            assert_eq!(serde_json::to_string(c).unwrap(), format!("\"{n}\""));
-            assert_eq!(c.name(), n);
-        }
-        use crate::model::drive::DriveKind as D;
-        for (d, n) in [D::Bev, D::Fcev, D::Cng].iter().zip(D::NAMES) {
-            assert_eq!(serde_json::to_string(d).unwrap(), format!("\"{n}\""));
-            assert_eq!(d.name(), n);
-        }
     }
 
     #[test]
     fn each_bench_drives_its_procedures_cycles() {
         // MODEL.md §14.4: epa with udds, hwfet, us06; SC03; the cold test's UDDS.
         let spec = |s: &str| CycleSpec::parse(s).unwrap();
+        let cold = Bench::EpaCold { cycles: None };
         for (bench, ok, bad) in [
             (Bench::Epa, "hwfet", "sc03"),
             (Bench::EpaSc03, "sc03", "udds"),
-            (Bench::EpaCold, "udds", "3*udds"),
+            (cold, "udds", "3*udds"),
         ] {
             assert!(bench.check_cycle(&spec(ok)).is_ok(), "{bench:?} {ok}");
             assert!(bench.check_cycle(&spec("file:x.csv")).is_ok(), "{bench:?}");
             let e = bench.check_cycle(&spec(bad)).unwrap_err();
             assert_eq!(e.field, "cycle", "{bench:?}");
         }
-        assert!(Bench::None.check_cycle(&spec("3*wltc")).is_ok());
-        assert_eq!(Bench::EpaCold.procedure_cycles()[0], "udds");
+        for b in [Bench::Road, Bench::TypeApproval, Bench::Certification] {
+            assert!(b.check_cycle(&spec("3*wltc")).is_ok(), "{b:?}");
+        }
+        assert_eq!(cold.procedure_cycles()[0], "udds");
     }
 }

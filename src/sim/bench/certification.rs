@@ -8,7 +8,6 @@
 //! extensions, and the accessories at constant mission averages, so that a
 //! truck's real-world gap is measured against it. Pure.
 
-use super::config::ConfigError;
 use crate::cycles::CycleSpec;
 use crate::model::accessories::AccessoryParams;
 use crate::model::vehicle::Vehicle;
@@ -53,7 +52,7 @@ pub fn mission_accessories(vehicle: &AccessoryParams) -> AccessoryParams {
 /// The reference payload of the mission that `spec` drives, kg: every part
 /// of the cycle must be one and the same VECTO mission with a reference
 /// payload (`3*vecto_regional_delivery` is fine).
-pub fn reference_payload_kg(spec: &CycleSpec) -> Result<f64, ConfigError> {
+pub fn reference_payload_kg(spec: &CycleSpec) -> Result<f64, ParamError> {
     let known = || {
         REFERENCE_PAYLOADS_KG
             .iter()
@@ -82,18 +81,26 @@ pub fn reference_payload_kg(spec: &CycleSpec) -> Result<f64, ConfigError> {
                          (the cycle {spec} is not)",
                         known()
                     ),
-                )
-                .into())
+                ))
             }
         }
     }
-    payload.ok_or_else(|| ParamError::new("conditions", "certification", known()).into())
+    payload.ok_or_else(|| ParamError::new("conditions", "certification", known()))
+}
+
+/// The error of the certification bench without a mission to drive.
+pub(super) fn no_mission() -> ParamError {
+    ParamError::new(
+        "conditions",
+        "certification",
+        "a cycle made of one VECTO mission with a reference payload",
+    )
 }
 
 /// `v` as the bench runs it: the mission's reference payload (checked
 /// against the vehicle's gross mass limit; it replaces any payload the
 /// vehicle file or a sweep gave) and the constant accessory averages.
-pub fn bench_vehicle(v: Vehicle, spec: &CycleSpec) -> Result<Vehicle, ConfigError> {
+pub fn bench_vehicle(v: Vehicle, spec: &CycleSpec) -> Result<Vehicle, ParamError> {
     let payload = reference_payload_kg(spec)?;
     // The reference payloads are those of a heavy truck of VECTO group 5:
     // a vehicle without a gross mass limit (a car, the light truck) has no
@@ -107,16 +114,14 @@ pub fn bench_vehicle(v: Vehicle, spec: &CycleSpec) -> Result<Vehicle, ConfigErro
                  and VECTO's reference payloads are those of group 5",
                 v.chassis.name
             ),
-        )
-        .into());
+        ));
     };
     if payload > max + 1e-6 {
         return Err(ParamError::new(
             "mass.payload_kg",
             payload,
             format!("0 <= x <= {max:.1} kg (the certification bench's reference payload exceeds the gross mass limit)"),
-        )
-        .into());
+        ));
     }
     let (accessories, cabin) = (
         mission_accessories(&v.chassis.accessories),
