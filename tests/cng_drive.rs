@@ -8,6 +8,7 @@ use crate::sweep_cli::{rows, run_ok};
 use evsweep::climate::Season;
 use evsweep::cycles::Driver;
 use evsweep::model::drive::cng::Cng;
+use evsweep::model::drive::DriveRecord;
 use evsweep::model::vehicle::{DriveKind, DriveParams};
 use evsweep::sim::config::{TerrainKind, TripConfig};
 use evsweep::sim::record::StepRecord;
@@ -75,18 +76,22 @@ fn whole_trip_invariants() {
         assert!(s.fcev.is_none());
         assert_eq!(rec.len() as u64, s.steps, "{veh}");
         let (mut cutoff, mut fuel_j, mut brake_j) = (0, 0.0, 0.0);
-        for r in &rec {
+        for step in &rec {
+            // A CNG step has the engine's columns and no battery or fuel cell.
+            let DriveRecord::Cng(r) = step.drive else {
+                panic!("{veh} at {} s: not a CNG record", step.time_s)
+            };
             let w = r.engine_speed_radps;
             assert!(w <= e.max_speed_radps, "{veh}: {w} rad/s");
             assert!(
                 r.engine_torque_nm <= e.full_load_torque_nm(w) * (1.0 + 1e-12) || w == 0.0,
                 "{veh} at {} s: {} Nm",
-                r.time_s,
+                step.time_s,
                 r.engine_torque_nm
             );
-            if r.gear > 0.0 && r.wheel_power_w <= 0.0 {
+            if r.gear > 0 && step.wheel_power_w <= 0.0 {
                 cutoff += 1;
-                assert_eq!(r.fuel_power_w, 0.0, "{veh} at {} s", r.time_s);
+                assert_eq!(r.fuel_power_w, 0.0, "{veh} at {} s", step.time_s);
                 assert_eq!(r.fuel_flow_kgps, 0.0);
             } else if w > 0.0 {
                 // fuel energy = brake work / efficiency, step by step
@@ -100,10 +105,9 @@ fn whole_trip_invariants() {
                 assert!(
                     (r.fuel_power_w - expect).abs() <= 1e-9 * expect,
                     "{veh} at {} s",
-                    r.time_s
+                    step.time_s
                 );
             }
-            assert!(r.soc.is_nan() && r.fc_power_w.is_nan());
             assert!(
                 (r.fuel_flow_kgps * cng.lhv_jpkg - r.fuel_power_w).abs() <= 1e-9 * r.fuel_power_w
             );

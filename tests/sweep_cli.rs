@@ -524,6 +524,8 @@ timeseries = {{ every_s = {every} }}
         assert_eq!(got.len(), records.len(), "cell {i}");
         for ((step, time, v), (k, rec)) in got.iter().zip(&records) {
             assert_eq!((*step as usize, *time), (*k, rec.time_s), "cell {i}");
+            // The paper cells are BEVs: motor and battery columns of their own.
+            let (m, b) = (rec.drive.traction().unwrap(), rec.drive.battery().unwrap());
             let want = [
                 ("speed_kmh", rec.speed_mps * 3.6),
                 ("target_speed_kmh", rec.target_speed_mps * 3.6),
@@ -531,10 +533,10 @@ timeseries = {{ every_s = {every} }}
                 ("elevation_m", rec.elevation_m),
                 ("tire_c", rec.tire_c),
                 ("f_air_n", rec.f_air_n),
-                ("motor_torque_nm", rec.motor_torque_nm),
+                ("motor_torque_nm", m.motor_torque_nm),
                 ("battery_kw", rec.battery_w * 1e-3),
                 ("heater_kw", rec.heater_w * 1e-3),
-                ("soc", rec.soc),
+                ("soc", b.soc),
                 ("brake_friction_kw", rec.brake_friction_w * 1e-3),
             ];
             for (name, x) in want {

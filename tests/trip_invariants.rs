@@ -42,10 +42,11 @@ fn energy_balance_closes_on_every_combination_and_variant() {
             // recorded battery power and voltage, plus the preheat draw.
             let mut debit = 0.0;
             for r in &rec {
+                let voltage_norm = r.drive.battery().unwrap().voltage_norm;
                 debit += if r.battery_w >= 0.0 {
-                    r.battery_w / (b.eta_discharge * r.voltage_norm)
+                    r.battery_w / (b.eta_discharge * voltage_norm)
                 } else {
-                    b.eta_charge * r.battery_w / r.voltage_norm
+                    b.eta_charge * r.battery_w / voltage_norm
                 };
             }
             if sum.preheat_k > 0.0 {
@@ -59,7 +60,8 @@ fn energy_balance_closes_on_every_combination_and_variant() {
                 debit / 3.6e6,
                 sum.battery_energy_kwh
             );
-            let soc_kwh = (b.soc_max - rec.last().unwrap().soc) * b.rated_j / 3.6e6;
+            let soc_kwh =
+                (b.soc_max - rec.last().unwrap().drive.battery().unwrap().soc) * b.rated_j / 3.6e6;
             assert!(rel(soc_kwh, sum.battery_energy_kwh) < 1e-9, "{label}");
 
             // Shares sum to 1, with and without the recuperation credit.
@@ -105,11 +107,12 @@ fn energy_balance_closes_on_every_combination_and_variant() {
             let e = v.drive.electric().unwrap();
             let mut dc = 0.0;
             for r in &rec {
+                let (m, soc) = (r.drive.traction().unwrap(), r.drive.battery().unwrap().soc);
                 dc += r.drive_dc_w;
                 if r.wheel_power_w > 0.0 {
                     let torque =
-                        r.wheel_power_w / v.chassis.driveline.efficiency / r.motor_speed_radps;
-                    let p_dc = e.motor.electrical_power_w(torque, r.motor_speed_radps)
+                        r.wheel_power_w / v.chassis.driveline.efficiency / m.motor_speed_radps;
+                    let p_dc = e.motor.electrical_power_w(torque, m.motor_speed_radps)
                         / e.inverter.efficiency;
                     assert!(
                         rel(p_dc, r.drive_dc_w) < 1e-9,
@@ -119,9 +122,8 @@ fn energy_balance_closes_on_every_combination_and_variant() {
                     );
                 }
                 assert!(
-                    r.soc <= b.soc_max + 1e-12 && r.soc >= b.soc_min,
-                    "{label}: SoC {}",
-                    r.soc
+                    soc <= b.soc_max + 1e-12 && soc >= b.soc_min,
+                    "{label}: SoC {soc}"
                 );
                 assert!(r.brake_friction_w >= -1e-6, "{label}");
             }

@@ -8,6 +8,7 @@
 
 use super::columns::{check_width, dict_utf8, AxisColumns, ColumnBuilder, ColumnKind};
 use super::{OutputError, Result};
+use crate::model::drive::electric::{BatteryRecord, TractionRecord};
 use crate::sim::record::StepRecord;
 use crate::sim::summary::TripSummary;
 use crate::sweep::cell::{CellId, ParamValue};
@@ -114,6 +115,29 @@ const KMH_PER_MPS: f64 = 3.6;
 const KW_PER_W: f64 = 1e-3;
 const RPM_PER_RADPS: f64 = 30.0 / std::f64::consts::PI;
 
+/// The not-applicable columns of a step, as the time series has always
+/// written them: a drive without an electric motor (CNG) has motor columns
+/// of zero; one without a battery (CNG) NaN battery columns; the fuel-cell
+/// columns are NaN off the FCEV and the engine columns off the CNG drive.
+const NO_TRACTION: TractionRecord = TractionRecord {
+    motor_speed_radps: 0.0,
+    motor_torque_nm: 0.0,
+    motor_efficiency: 0.0,
+    motor_electrical_w: 0.0,
+};
+
+/// The motor's columns of `r` ([`NO_TRACTION`] without a motor).
+#[inline(always)]
+fn traction(r: &StepRecord) -> &TractionRecord {
+    r.drive.traction().unwrap_or(&NO_TRACTION)
+}
+
+/// The battery's columns of `r` (`None`: NaN).
+#[inline(always)]
+fn battery(r: &StepRecord) -> Option<&BatteryRecord> {
+    r.drive.battery()
+}
+
 macro_rules! step_fields {
     ($($name:ident = |$r:ident| $e:expr),* $(,)?) => {
         /// Names of the `Float32` step columns, in order (after `cell_id`,
@@ -138,33 +162,33 @@ step_fields! {
     grade_frac = |r| r.grade_frac,
     ambient_c = |r| r.ambient_c,
     tire_c = |r| r.tire_c,
-    battery_c = |r| r.battery_c,
+    battery_c = |r| battery(r).map_or(f64::NAN, |b| b.battery_c),
     c_r = |r| r.c_r,
     f_air_n = |r| r.f_air_n,
     f_roll_n = |r| r.f_roll_n,
     f_grade_n = |r| r.f_grade_n,
     f_inertia_n = |r| r.f_inertia_n,
     wheel_power_kw = |r| r.wheel_power_w * KW_PER_W,
-    motor_speed_radps = |r| r.motor_speed_radps,
-    motor_torque_nm = |r| r.motor_torque_nm,
-    motor_efficiency = |r| r.motor_efficiency,
-    motor_electrical_kw = |r| r.motor_electrical_w * KW_PER_W,
+    motor_speed_radps = |r| traction(r).motor_speed_radps,
+    motor_torque_nm = |r| traction(r).motor_torque_nm,
+    motor_efficiency = |r| traction(r).motor_efficiency,
+    motor_electrical_kw = |r| traction(r).motor_electrical_w * KW_PER_W,
     drive_dc_kw = |r| r.drive_dc_w * KW_PER_W,
     accessory_kw = |r| r.accessory_w * KW_PER_W,
     heater_kw = |r| r.heater_w * KW_PER_W,
     battery_kw = |r| r.battery_w * KW_PER_W,
-    voltage_norm = |r| r.voltage_norm,
-    soc = |r| r.soc,
+    voltage_norm = |r| battery(r).map_or(f64::NAN, |b| b.voltage_norm),
+    soc = |r| battery(r).map_or(f64::NAN, |b| b.soc),
     brake_friction_kw = |r| r.brake_friction_w * KW_PER_W,
-    fc_power_kw = |r| r.fc_power_w * KW_PER_W,
-    fc_load_frac = |r| r.fc_load_frac,
-    fc_efficiency = |r| r.fc_efficiency,
-    h2_flow_g_per_s = |r| r.h2_flow_kgps * 1e3,
-    gear = |r| r.gear,
-    engine_speed_rpm = |r| r.engine_speed_radps * RPM_PER_RADPS,
-    engine_torque_nm = |r| r.engine_torque_nm,
-    fuel_power_kw = |r| r.fuel_power_w * KW_PER_W,
-    fuel_flow_g_per_s = |r| r.fuel_flow_kgps * 1e3,
+    fc_power_kw = |r| r.drive.fcev().map_or(f64::NAN, |f| f.fc_power_w) * KW_PER_W,
+    fc_load_frac = |r| r.drive.fcev().map_or(f64::NAN, |f| f.fc_load_frac),
+    fc_efficiency = |r| r.drive.fcev().map_or(f64::NAN, |f| f.fc_efficiency),
+    h2_flow_g_per_s = |r| r.drive.fcev().map_or(f64::NAN, |f| f.h2_flow_kgps) * 1e3,
+    gear = |r| r.drive.cng().map_or(f64::NAN, |c| f64::from(c.gear)),
+    engine_speed_rpm = |r| r.drive.cng().map_or(f64::NAN, |c| c.engine_speed_radps) * RPM_PER_RADPS,
+    engine_torque_nm = |r| r.drive.cng().map_or(f64::NAN, |c| c.engine_torque_nm),
+    fuel_power_kw = |r| r.drive.cng().map_or(f64::NAN, |c| c.fuel_power_w) * KW_PER_W,
+    fuel_flow_g_per_s = |r| r.drive.cng().map_or(f64::NAN, |c| c.fuel_flow_kgps) * 1e3,
 }
 
 /// One trip's time series as the executor records it: the step indices,
@@ -172,7 +196,7 @@ step_fields! {
 /// units, one contiguous column each. Recording converts each step once and
 /// stores it where the batch will read it, so building a batch copies whole
 /// columns instead of transposing records, and a step takes 152 bytes
-/// instead of a [`StepRecord`]'s 288. With an interval ([`Self::every`]) it
+/// instead of a [`StepRecord`]'s 256. With an interval ([`Self::every`]) it
 /// keeps only the steps [`timeseries_batch`] would keep at that interval, so
 /// a decimated series costs neither the conversion nor the memory of the
 /// steps it drops.
@@ -333,12 +357,14 @@ impl crate::sim::record::Recorder for StepColumns {
     }
 }
 
-/// Equal when the kept steps are (whatever room either has left).
+/// Equal when the kept steps are, bit for bit (whatever room either has
+/// left): the other drives' NaN columns equal themselves.
 impl PartialEq for StepColumns {
     fn eq(&self, other: &Self) -> bool {
+        let bits = |c: &[f32]| c.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         self.step == other.step
             && self.time_s == other.time_s
-            && (0..N_STEP).all(|c| self.column(c) == other.column(c))
+            && (0..N_STEP).all(|c| bits(self.column(c)) == bits(other.column(c)))
     }
 }
 
@@ -644,6 +670,7 @@ pub fn cells_batch_with_kinds(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::output::tests::bev_soc;
 
     #[test]
     fn summary_fields_match_trip_summary() {
@@ -692,12 +719,25 @@ pub(crate) mod tests {
 
     #[test]
     fn step_fields_cover_step_record() {
-        // 30 converted fields + time_s, each an f64: a new field changes the size.
-        assert_eq!(std::mem::size_of::<StepRecord>(), (N_STEP + 1) * 8);
+        use crate::model::drive::bev::BevRecord;
+        use crate::model::drive::cng::CngRecord;
+        use crate::model::drive::DriveRecord;
+        // 20 shared f64 fields (time_s among them) and the drive's own part,
+        // at most the FCEV's 11 f64 and the variant's tag: a new field
+        // changes the size; the 35 columns come from 31 values, no padding.
+        assert_eq!(std::mem::size_of::<DriveRecord>(), 12 * 8);
+        assert_eq!(std::mem::size_of::<StepRecord>(), (20 + 12) * 8);
+        assert_eq!(N_STEP, 35);
         let r = StepRecord {
             speed_mps: 10.0,
             wheel_power_w: 1500.0,
-            soc: 0.5,
+            drive: DriveRecord::Bev(BevRecord {
+                battery: BatteryRecord {
+                    soc: 0.5,
+                    ..Default::default()
+                },
+                ..Default::default()
+            }),
             ..Default::default()
         };
         let v = step_values(&r);
@@ -705,6 +745,43 @@ pub(crate) mod tests {
         assert_eq!(at("speed_kmh"), 36.0);
         assert_eq!(at("wheel_power_kw"), 1.5);
         assert_eq!(at("soc"), 0.5);
+        // The other drives' columns of a BEV are NaN, as the time series
+        // always wrote them (the bits of f64::NAN narrowed).
+        let nan = (f64::NAN as f32).to_bits();
+        for c in [
+            "fc_power_kw",
+            "fc_load_frac",
+            "h2_flow_g_per_s",
+            "gear",
+            "engine_speed_rpm",
+        ] {
+            assert_eq!(at(c).to_bits(), nan, "{c}");
+        }
+        // A CNG step: the engine's columns, motor columns of zero, no battery.
+        let r = StepRecord {
+            drive: DriveRecord::Cng(CngRecord {
+                gear: 3,
+                engine_speed_radps: 100.0 * std::f64::consts::PI,
+                engine_torque_nm: 400.0,
+                fuel_power_w: 2e5,
+                fuel_flow_kgps: 4e-3,
+            }),
+            ..Default::default()
+        };
+        let v = step_values(&r);
+        let at = |n: &str| v[STEP_COLUMNS.iter().position(|c| *c == n).unwrap()];
+        assert_eq!(
+            [at("gear"), at("engine_speed_rpm"), at("engine_torque_nm")],
+            [3.0, 3000.0, 400.0]
+        );
+        assert_eq!([at("fuel_power_kw"), at("fuel_flow_g_per_s")], [200.0, 4.0]);
+        assert_eq!(
+            [at("motor_torque_nm"), at("motor_electrical_kw")],
+            [0.0, 0.0]
+        );
+        for c in ["battery_c", "voltage_norm", "soc", "fc_efficiency"] {
+            assert_eq!(at(c).to_bits(), nan, "{c}");
+        }
     }
 
     #[test]
@@ -715,7 +792,7 @@ pub(crate) mod tests {
                 time_s: k as f64 + 1.0,
                 speed_mps: k as f64 * 0.01,
                 battery_w: -(k as f64) * 3.0,
-                soc: 1.0 - k as f64 * 1e-5,
+                drive: bev_soc(1.0 - k as f64 * 1e-5),
                 brake_friction_w: k as f64,
                 ..Default::default()
             })
@@ -731,7 +808,11 @@ pub(crate) mod tests {
         for (k, r) in recs.iter().enumerate() {
             let v = step_values(r);
             for (col, want) in v.iter().enumerate() {
-                assert_eq!(c.column(col)[k], *want, "step {k} column {col}");
+                assert_eq!(
+                    c.column(col)[k].to_bits(),
+                    want.to_bits(),
+                    "step {k} column {col}"
+                );
             }
         }
         assert_eq!(

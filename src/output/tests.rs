@@ -277,13 +277,25 @@ fn summary_round_trips_through_parquet() {
     assert_eq!(utf8(b, "error", 1).unwrap(), "boom");
 }
 
+/// A BEV's drive record of zeros but its SoC `soc`.
+pub(crate) fn bev_soc(soc: f64) -> crate::model::drive::DriveRecord {
+    use crate::model::drive::{bev::BevRecord, electric::BatteryRecord, DriveRecord};
+    DriveRecord::Bev(BevRecord {
+        battery: BatteryRecord {
+            soc,
+            ..Default::default()
+        },
+        ..Default::default()
+    })
+}
+
 /// Synthetic steps at dt = 0.1 s: time_s = (k + 1) · 0.1, as the loop computes it.
 fn steps(n: usize, speed: f64) -> Vec<StepRecord> {
     (0..n)
         .map(|k| StepRecord {
             time_s: (k + 1) as f64 * 0.1,
             speed_mps: speed,
-            soc: 1.0 - k as f64 * 1e-4,
+            drive: bev_soc(1.0 - k as f64 * 1e-4),
             ..Default::default()
         })
         .collect()

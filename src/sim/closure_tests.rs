@@ -105,7 +105,10 @@ fn attribution_closes_on_the_carrier_for_every_drive() {
                     DriveParams::Cng(g) => {
                         let d = CngDrive::new(g, r.dt_s);
                         closes::<_, Plain>(v, r, c, d, Heat::None, |_, steps| {
-                            steps.iter().map(|s| s.fuel_power_w * r.dt_s).sum()
+                            steps
+                                .iter()
+                                .map(|s| s.drive.cng().expect("a CNG record").fuel_power_w * r.dt_s)
+                                .sum()
                         });
                     }
                 }
@@ -130,10 +133,11 @@ fn fcev_bus_and_hydrogen_balance_every_step() {
         let mut recs: Vec<StepRecord> = Vec::new();
         simulate_with::<_, _, Alone>(&plant, &Series::new(v, r, c), Heat::None, &mut recs);
         let (mut running, mut idle) = (0, 0);
-        for (k, s) in recs.iter().enumerate() {
+        for (k, rec) in recs.iter().enumerate() {
+            let s = rec.drive.fcev().expect("an FCEV record");
             // Bus: traction + accessories + heater = DC/DC · FC + buffer.
-            let demand = s.drive_dc_w + s.accessory_w + s.heater_w;
-            let supply = fc.dcdc_efficiency * s.fc_power_w + s.battery_w;
+            let demand = rec.drive_dc_w + rec.accessory_w + rec.heater_w;
+            let supply = fc.dcdc_efficiency * s.fc_power_w + rec.battery_w;
             let scale = demand.abs().max(supply.abs()).max(1.0);
             assert!(
                 (demand - supply).abs() <= TOL * scale,

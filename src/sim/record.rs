@@ -3,6 +3,8 @@
 //! The loop is generic over [`Recorder`]; with [`NoRecord`] the record is
 //! never built, so summary-only runs pay nothing for the time series.
 
+use crate::model::drive::DriveRecord;
+
 /// Everything the time series holds about one step (SI units, °C).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepRecord {
@@ -24,8 +26,6 @@ pub struct StepRecord {
     pub ambient_c: f64,
     /// Tire temperature at the start of the step, °C.
     pub tire_c: f64,
-    /// Battery temperature at the start of the step, °C.
-    pub battery_c: f64,
     /// Rolling-resistance coefficient.
     pub c_r: f64,
     /// Air drag, N.
@@ -38,14 +38,6 @@ pub struct StepRecord {
     pub f_inertia_n: f64,
     /// Wheel power, W (> 0 drives).
     pub wheel_power_w: f64,
-    /// Motor speed, rad/s.
-    pub motor_speed_radps: f64,
-    /// Motor torque, N·m (> 0 motoring).
-    pub motor_torque_nm: f64,
-    /// Motor efficiency (0 where undefined).
-    pub motor_efficiency: f64,
-    /// Motor electrical power, W.
-    pub motor_electrical_w: f64,
     /// Inverter DC power for the drive, W.
     pub drive_dc_w: f64,
     /// Accessory power, W.
@@ -54,31 +46,10 @@ pub struct StepRecord {
     pub heater_w: f64,
     /// Battery power, W (> 0 discharges).
     pub battery_w: f64,
-    /// Normalised battery voltage at the start of the step.
-    pub voltage_norm: f64,
-    /// State of charge at the end of the step.
-    pub soc: f64,
     /// Friction brake power, W (≥ 0).
     pub brake_friction_w: f64,
-    /// Fuel-cell net output, W (FCEV; NaN for other drives).
-    pub fc_power_w: f64,
-    /// Fuel-cell load fraction (FCEV; NaN otherwise).
-    pub fc_load_frac: f64,
-    /// Fuel-cell system efficiency (0 at idle; FCEV; NaN otherwise).
-    pub fc_efficiency: f64,
-    /// Hydrogen flow, kg/s (FCEV; NaN otherwise).
-    pub h2_flow_kgps: f64,
-    /// Engaged gear (CNG; 0 with the clutch open or the engine off; NaN
-    /// for other drives).
-    pub gear: f64,
-    /// Engine speed, rad/s (CNG; NaN otherwise).
-    pub engine_speed_radps: f64,
-    /// Engine brake torque, N·m (CNG; NaN otherwise).
-    pub engine_torque_nm: f64,
-    /// Fuel power (LHV), W (CNG; NaN otherwise).
-    pub fuel_power_w: f64,
-    /// CNG flow, kg/s (CNG; NaN otherwise).
-    pub fuel_flow_kgps: f64,
+    /// The drive's own columns (motor, battery, fuel cell, engine).
+    pub drive: DriveRecord,
 }
 
 /// Receives the step records of a trip.

@@ -642,7 +642,8 @@ impl Recorder for FirstBelow {
     const ACTIVE: bool = true;
     #[inline]
     fn record(&mut self, r: &StepRecord) {
-        if self.first.is_none() && r.soc < self.reserve {
+        let below = r.drive.battery().is_some_and(|b| b.soc < self.reserve);
+        if self.first.is_none() && below {
             self.first = Some(self.steps);
         }
         self.steps += 1;

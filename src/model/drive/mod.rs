@@ -288,64 +288,58 @@ pub trait SharedPass: Drive {
     ) -> bool;
 }
 
-/// The drive's part of a step record (MODEL.md §12, §13.6; SI units). A
-/// drive leaves the fields it lacks at their defaults (zero; NaN where
-/// zero would be a value, as a fuel cell's load fraction).
+/// The drive's part of a step record (MODEL.md §12, §13.6; SI units):
+/// each drive its own columns, nothing it lacks. The time series writes the
+/// columns of the other drives as not applicable (`output::batch`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DriveRecord {
-    /// Motor speed, rad/s.
-    pub motor_speed_radps: f64,
-    /// Motor torque, N·m.
-    pub motor_torque_nm: f64,
-    /// Motor efficiency (0 where undefined).
-    pub motor_efficiency: f64,
-    /// Motor electrical power, W.
-    pub motor_electrical_w: f64,
-    /// Battery temperature at the start of the step, °C.
-    pub battery_c: f64,
-    /// Normalised battery voltage at the start of the step.
-    pub voltage_norm: f64,
-    /// Battery SoC at the end of the step.
-    pub soc: f64,
-    /// Fuel-cell net output, W (FCEV; NaN for other drives).
-    pub fc_power_w: f64,
-    /// Fuel-cell load fraction (FCEV; NaN otherwise).
-    pub fc_load_frac: f64,
-    /// Fuel-cell system efficiency (0 at idle; NaN for other drives).
-    pub fc_efficiency: f64,
-    /// Hydrogen flow, kg/s (FCEV; NaN otherwise).
-    pub h2_flow_kgps: f64,
-    /// Engaged gear (CNG; 0 with the clutch open; NaN for other drives).
-    pub gear: f64,
-    /// Engine speed, rad/s (CNG; NaN otherwise).
-    pub engine_speed_radps: f64,
-    /// Engine brake torque, N·m (CNG; NaN otherwise).
-    pub engine_torque_nm: f64,
-    /// Fuel power (LHV), W (CNG; NaN otherwise).
-    pub fuel_power_w: f64,
-    /// CNG flow, kg/s (CNG; NaN otherwise).
-    pub fuel_flow_kgps: f64,
+pub enum DriveRecord {
+    /// Battery-electric.
+    Bev(bev::BevRecord),
+    /// Fuel cell with buffer battery.
+    Fcev(fcev::FcevRecord),
+    /// CNG engine.
+    Cng(cng::CngRecord),
 }
 
 impl Default for DriveRecord {
+    /// A BEV's record of zeros (for tests and synthetic records).
     fn default() -> Self {
-        Self {
-            motor_speed_radps: 0.0,
-            motor_torque_nm: 0.0,
-            motor_efficiency: 0.0,
-            motor_electrical_w: 0.0,
-            battery_c: 0.0,
-            voltage_norm: 0.0,
-            soc: 0.0,
-            fc_power_w: f64::NAN,
-            fc_load_frac: f64::NAN,
-            fc_efficiency: f64::NAN,
-            h2_flow_kgps: f64::NAN,
-            gear: f64::NAN,
-            engine_speed_radps: f64::NAN,
-            engine_torque_nm: f64::NAN,
-            fuel_power_w: f64::NAN,
-            fuel_flow_kgps: f64::NAN,
+        DriveRecord::Bev(bev::BevRecord::default())
+    }
+}
+
+impl DriveRecord {
+    /// The motor's part, for the drives with an electric motor.
+    pub fn traction(&self) -> Option<&electric::TractionRecord> {
+        match self {
+            DriveRecord::Bev(r) => Some(&r.traction),
+            DriveRecord::Fcev(r) => Some(&r.traction),
+            DriveRecord::Cng(_) => None,
+        }
+    }
+
+    /// The battery's part (the BEV's pack, the FCEV's buffer).
+    pub fn battery(&self) -> Option<&electric::BatteryRecord> {
+        match self {
+            DriveRecord::Bev(r) => Some(&r.battery),
+            DriveRecord::Fcev(r) => Some(&r.buffer),
+            DriveRecord::Cng(_) => None,
+        }
+    }
+
+    /// The fuel cell's record, for the FCEV.
+    pub fn fcev(&self) -> Option<&fcev::FcevRecord> {
+        match self {
+            DriveRecord::Fcev(r) => Some(r),
+            _ => None,
+        }
+    }
+
+    /// The engine's record, for the CNG drive.
+    pub fn cng(&self) -> Option<&cng::CngRecord> {
+        match self {
+            DriveRecord::Cng(r) => Some(r),
+            _ => None,
         }
     }
 }

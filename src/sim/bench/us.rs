@@ -204,13 +204,15 @@ impl LossBreakdown {
         let mut b = LossBreakdown::default();
         let mut dc = 0.0;
         for r in records {
-            let shaft = r.motor_torque_nm * r.motor_speed_radps;
+            // A drive without a motor (CNG) has none of its losses.
+            let m = r.drive.traction().copied().unwrap_or_default();
+            let shaft = m.motor_torque_nm * m.motor_speed_radps;
             b.wheel_positive_kwh += r.wheel_power_w.max(0.0) * k;
             // Motoring: T·ω − P_wheel; generating: T·ω − T·ω/η_drive, where
             // P_wheel + friction = T·ω/η_drive is the generator's share.
             b.driveline_kwh += (shaft - (r.wheel_power_w + r.brake_friction_w)) * k;
-            b.motor_kwh += (r.motor_electrical_w - shaft) * k;
-            b.inverter_kwh += (r.drive_dc_w - r.motor_electrical_w) * k;
+            b.motor_kwh += (m.motor_electrical_w - shaft) * k;
+            b.inverter_kwh += (r.drive_dc_w - m.motor_electrical_w) * k;
             b.auxiliaries_kwh += (r.accessory_w + r.heater_w) * k;
             b.friction_brakes_kwh += r.brake_friction_w * k;
             b.regenerated_wheel_kwh += (-(r.wheel_power_w + r.brake_friction_w)).max(0.0) * k;

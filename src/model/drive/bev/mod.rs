@@ -7,12 +7,23 @@
 //! regeneration may feed back. Stored energy is counted at nominal voltage
 //! (§7), so the carrier energy of a step is the battery's debit.
 
-use super::electric::{DcSupply, ElectricDrive, ElectricOut, ElectricParams, Traction};
+use super::electric::{
+    BatteryRecord, DcSupply, ElectricDrive, ElectricOut, ElectricParams, Traction, TractionRecord,
+};
 use super::summary::{BatteryPart, DriveSummary, TripEnd, WallPart};
 use super::{Departure, DriveKind, DriveRecord, StartDraw, StepInput, StepOutput, StoreEmpty};
 use crate::model::battery::{Battery, BatteryState, BatteryStepper};
 use crate::model::chassis::Chassis;
 use crate::model::epa;
+
+/// The BEV's part of a step record (MODEL.md §12).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BevRecord {
+    /// The motor.
+    pub traction: TractionRecord,
+    /// The traction battery.
+    pub battery: BatteryRecord,
+}
 
 /// The validated battery-electric drive of a vehicle.
 #[derive(Debug, Clone, PartialEq)]
@@ -198,17 +209,19 @@ impl DcSupply for BatterySupply<'_> {
 
     fn record(
         &self,
-        traction: DriveRecord,
+        traction: TractionRecord,
         before: &BatteryState,
         lim: &BevLimits,
         after: &BatteryState,
         _: &StepOutput,
     ) -> DriveRecord {
-        DriveRecord {
-            battery_c: before.temp_c,
-            voltage_norm: self.battery.reported_voltage(before, lim.volt),
-            soc: after.stored_j / self.params.rated_j,
-            ..traction
-        }
+        DriveRecord::Bev(BevRecord {
+            traction,
+            battery: BatteryRecord {
+                battery_c: before.temp_c,
+                voltage_norm: self.battery.reported_voltage(before, lim.volt),
+                soc: after.stored_j / self.params.rated_j,
+            },
+        })
     }
 }

@@ -39,6 +39,21 @@ mod summary;
 
 pub use summary::CngSummary;
 
+/// The CNG drive's part of a step record (MODEL.md §12, §13.4).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CngRecord {
+    /// Engaged gear (0 with the clutch open or the engine off).
+    pub gear: u8,
+    /// Engine speed, rad/s.
+    pub engine_speed_radps: f64,
+    /// Engine brake torque, N·m.
+    pub engine_torque_nm: f64,
+    /// Fuel power (LHV), W.
+    pub fuel_power_w: f64,
+    /// CNG flow, kg/s.
+    pub fuel_flow_kgps: f64,
+}
+
 /// The CNG drive of one vehicle at one step.
 #[derive(Debug, Clone, Copy)]
 pub struct CngDrive<'a> {
@@ -188,17 +203,13 @@ impl Drive for CngDrive<'_> {
         _: &CngState,
         o: &StepOutput,
     ) -> DriveRecord {
-        DriveRecord {
-            battery_c: f64::NAN,
-            voltage_norm: f64::NAN,
-            soc: f64::NAN,
-            gear: f64::from(e.gear),
+        DriveRecord::Cng(CngRecord {
+            gear: e.gear,
             engine_speed_radps: e.engine_speed_radps,
             engine_torque_nm: e.engine_torque_nm,
             fuel_power_w: e.fuel_power_w,
             fuel_flow_kgps: o.draw_cng_kg / self.dt,
-            ..DriveRecord::default()
-        }
+        })
     }
 }
 

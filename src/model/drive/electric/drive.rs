@@ -4,7 +4,7 @@
 //! decides the drive side of a step; the supply its limits on the bus,
 //! its step, its summary part and its record columns.
 
-use super::{Bound, ElectricEval, ElectricOut, Traction, ALL_BOUNDS, DRIVE_BOUNDS};
+use super::{Bound, ElectricEval, ElectricOut, Traction, TractionRecord, ALL_BOUNDS, DRIVE_BOUNDS};
 use crate::model::drive::summary::{DriveSummary, TripEnd};
 use crate::model::drive::{
     Departure, Drive, DriveKind, DriveRecord, SharedPass, StartDraw, StepInput, StepOutput,
@@ -56,7 +56,7 @@ pub trait DcSupply {
     /// `traction`), from `before` under `lim` to `after` with output `o`.
     fn record(
         &self,
-        traction: DriveRecord,
+        traction: TractionRecord,
         before: &Self::State,
         lim: &Self::Limits,
         after: &Self::State,
@@ -159,12 +159,11 @@ impl<S: DcSupply> Drive for ElectricDrive<'_, S> {
         after: &S::State,
         o: &StepOutput,
     ) -> DriveRecord {
-        let traction = DriveRecord {
+        let traction = TractionRecord {
             motor_speed_radps: e.omega,
             motor_torque_nm: e.torque,
             motor_efficiency: self.traction.efficiency(e),
             motor_electrical_w: e.p_el,
-            ..DriveRecord::default()
         };
         self.supply.record(traction, before, lim, after, o)
     }

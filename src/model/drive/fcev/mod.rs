@@ -10,7 +10,9 @@
 //! idle hydrogen is its `idle_j`. The end-of-trip charge-balance correction
 //! is the summary's ([`FuelCell::charge_balance_kg`]).
 
-use super::electric::{DcSupply, ElectricDrive, ElectricOut, ElectricParams, Traction};
+use super::electric::{
+    BatteryRecord, DcSupply, ElectricDrive, ElectricOut, ElectricParams, Traction, TractionRecord,
+};
 use super::summary::{DriveSummary, TripEnd};
 use super::{Departure, DriveKind, DriveRecord, StartDraw, StepInput, StepOutput, StoreEmpty};
 
@@ -20,6 +22,23 @@ use crate::model::battery::{Battery, BatteryState, BatteryStepper};
 use crate::model::chassis::Chassis;
 use crate::model::fuelcell::{BufferLimits, FuelCell};
 pub use summary::FcevSummary;
+
+/// The FCEV's part of a step record (MODEL.md §12, §13.3).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FcevRecord {
+    /// The motor.
+    pub traction: TractionRecord,
+    /// The buffer battery.
+    pub buffer: BatteryRecord,
+    /// Fuel-cell net output, W.
+    pub fc_power_w: f64,
+    /// Fuel-cell load fraction.
+    pub fc_load_frac: f64,
+    /// Fuel-cell system efficiency (0 at idle).
+    pub fc_efficiency: f64,
+    /// Hydrogen flow, kg/s.
+    pub h2_flow_kgps: f64,
+}
 
 /// The validated fuel-cell electric drive of a vehicle.
 #[derive(Debug, Clone, PartialEq)]
@@ -309,17 +328,20 @@ impl DcSupply for FuelCellSupply<'_> {
 
     fn record(
         &self,
-        traction: DriveRecord,
+        traction: TractionRecord,
         before: &FcevState,
         lim: &FcevLimits,
         after: &FcevState,
         o: &StepOutput,
     ) -> DriveRecord {
         let x = after.p_fc_w / self.fc.rated_w;
-        DriveRecord {
-            battery_c: before.buffer.temp_c,
-            voltage_norm: self.buffer.reported_voltage(&before.buffer, lim.volt),
-            soc: after.buffer.stored_j / self.buffer_params.rated_j,
+        DriveRecord::Fcev(FcevRecord {
+            traction,
+            buffer: BatteryRecord {
+                battery_c: before.buffer.temp_c,
+                voltage_norm: self.buffer.reported_voltage(&before.buffer, lim.volt),
+                soc: after.buffer.stored_j / self.buffer_params.rated_j,
+            },
             fc_power_w: after.p_fc_w,
             fc_load_frac: x,
             fc_efficiency: if after.on {
@@ -328,7 +350,6 @@ impl DcSupply for FuelCellSupply<'_> {
                 0.0
             },
             h2_flow_kgps: o.draw_h2_kg / self.dt,
-            ..traction
-        }
+        })
     }
 }
