@@ -3,7 +3,7 @@
 
 use super::spec::{BodyParams, VehicleSpec};
 use super::{accessory_models, preset_spec, Chassis, DriveParams, Tire, Vehicle};
-use crate::model::accessories::CabinHeater;
+use crate::model::accessories::{Accessories, AccessoryParams, CabinHeater};
 use crate::model::battery::Battery;
 use crate::model::components::PAPER_CHARGER_EFFICIENCY;
 use crate::model::drive::bev::BevParams;
@@ -158,13 +158,118 @@ impl VehicleSpec {
     }
 
     /// [`VehicleSpec::build`] with the text of an FC curve file (and its
-    /// name) when `fuel_cell.curve` names one.
+    /// name) when `fuel_cell.curve` names one. In its steps, each checking
+    /// what it reads in the order a file's errors are reported: masses,
+    /// road-load form and tires; the components; the accessories; the
+    /// drive's own parts; the masses; bench and charging; then the road
+    /// load, the drive and the chassis.
     pub fn build_with(
         &self,
         technology_year: f64,
         motor_map: Option<MotorMap>,
         fc_curve_csv: Option<(&str, &str)>,
     ) -> Result<Vehicle, CurveOrParam> {
+        self.check_mass(technology_year)?;
+        let road = self.road_load_form()?;
+        self.check_tires()?;
+
+        let driveline = Driveline::new(&self.driveline)?;
+        let motor = Motor::new(&self.motor, motor_map)?;
+        let inverter = Inverter::new(&self.inverter)?;
+        let battery = Battery::new(&self.battery)?;
+        // The accessory models, validated now (a bad file is rejected
+        // before any trip runs) and kept validated.
+        let (accessories, accessory_models) = self.accessories()?;
+
+        let own = self.own_drive(&driveline, fc_curve_csv)?;
+        let masses = self.masses(technology_year, &own, battery.mass_kg)?;
+        let (bench_rotating_mass_factor, charger_efficiency) = self.bench_and_charging()?;
+        let road = self.road_load(road, masses.test_kg);
+        let electric = ElectricParams {
+            motor,
+            inverter,
+            regen: self.regeneration,
+            traction_scale: self.calibration.as_ref().map_or(1.0, |c| c.traction_scale),
+        };
+        let drive = match own {
+            Own::Bev => DriveParams::Bev(Box::new(BevParams {
+                electric,
+                battery,
+                charger_efficiency,
+            })),
+            Own::Fcev(fuel_cell) => DriveParams::Fcev(Box::new(FcevParams {
+                electric,
+                buffer: battery,
+                fuel_cell,
+            })),
+            // (The CNG file's motor, inverter and battery served the
+            // empty-mass rule and their checks above: the vehicle has none.)
+            Own::Cng(cng, _) => DriveParams::Cng(Box::new(cng)),
+        };
+        let chassis = Chassis {
+            name: self.name.clone(),
+            empty_mass_kg: masses.empty_kg,
+            driver_kg: self.mass.driver_kg,
+            payload_kg: self.mass.payload_kg,
+            mass_kg: masses.total_kg,
+            rotating_mass_factor: self.mass.rotating_mass_factor,
+            drag_coefficient: road.drag_coefficient,
+            frontal_area_m2: road.frontal_area_m2,
+            road_load_f1_n_per_mps: road.f1,
+            coastdown: road.coastdown,
+            test_mass_kg: masses.test_kg,
+            bench_rotating_mass_factor,
+            component_set: self.component_set.unwrap_or_default(),
+            gross_mass_limit_kg: self.mass.gross_mass_limit_kg,
+            tire: self.tire(road.c_warm),
+            driveline,
+            accessories,
+            accessory_models,
+            cabin: self.cabin.clone(),
+        };
+        Ok(Vehicle {
+            chassis,
+            drive,
+            spec: self.clone(),
+        })
+    }
+}
+
+/// What a drive owns besides the electric parts, checked against the
+/// sections the file gives.
+enum Own<'s> {
+    Bev,
+    Fcev(FuelCell),
+    Cng(Cng, &'s CngSpec),
+}
+
+/// The masses of a built vehicle, kg (MODEL.md §11, §13.3, §13.4).
+struct Masses {
+    /// Empty mass at the technology year (the CNG drive's own rule).
+    empty_kg: f64,
+    /// Total: curb mass + driver + payload.
+    total_kg: f64,
+    /// Test mass (coast-down, dynamometer).
+    test_kg: f64,
+}
+
+/// The road load as the chassis takes it (MODEL.md §2, §14.1).
+struct RoadLoad {
+    /// c_w (with `[road_load]`: the drag area on A = 1 m²).
+    drag_coefficient: f64,
+    /// A, m².
+    frontal_area_m2: f64,
+    /// Warm C_r by surface (asphalt, concrete, cobblestone, unpaved).
+    c_warm: [f64; 4],
+    /// The coast-down's F1, N per m/s (0 with `[body]`).
+    f1: f64,
+    /// The coast-down coefficients, with `[road_load]`.
+    coastdown: Option<CoastDown>,
+}
+
+impl VehicleSpec {
+    /// Checks `[mass]` and the technology year (MODEL.md §11).
+    fn check_mass(&self, technology_year: f64) -> Result<(), ParamError> {
         let m = &self.mass;
         check("mass.driver_kg", m.driver_kg, m.driver_kg >= 0.0, ">= 0")?;
         check("mass.payload_kg", m.payload_kg, m.payload_kg >= 0.0, ">= 0")?;
@@ -182,8 +287,7 @@ impl VehicleSpec {
                     "one value per technology year ({} years, at least one)",
                     m.technology_years.len()
                 ),
-            )
-            .into());
+            ));
         }
         if m.technology_years
             .windows(2)
@@ -193,8 +297,7 @@ impl VehicleSpec {
                 "mass.technology_years",
                 format!("{:?}", m.technology_years),
                 "strictly ascending years",
-            )
-            .into());
+            ));
         }
         for &e in &m.empty_mass_kg {
             check("mass.empty_mass_kg", e, e > 0.0, "> 0 kg")?;
@@ -208,7 +311,77 @@ impl VehicleSpec {
         if let Some(g) = m.gross_mass_limit_kg {
             check("mass.gross_mass_limit_kg", g, g > 0.0, "> 0 kg")?;
         }
-        let road = self.road_load_form()?;
+        Ok(())
+    }
+
+    /// The accessory parameters with the calibration's constant load and
+    /// their models, checked (MODEL.md §8, §16.3): a coolant heater only on
+    /// the CNG drive.
+    fn accessories(&self) -> Result<(AccessoryParams, [Accessories; 2]), ParamError> {
+        if self.cabin.heater == CabinHeater::Coolant && self.drive != DriveKind::Cng {
+            return Err(ParamError::new(
+                "cabin.heater",
+                "coolant",
+                "ptc or heat_pump (coolant only with drive = cng)",
+            ));
+        }
+        let mut accessories = self.accessories.clone();
+        if let Some(cal) = &self.calibration {
+            cal.validate()?;
+            accessories.calibration_kw = cal.aux_kw;
+        }
+        let models = accessory_models(&accessories, &self.cabin, self.drive)?;
+        Ok((accessories, models))
+    }
+
+    /// The bench's rotating-mass factor and the charger efficiency, checked
+    /// (MODEL.md §14.1, §13.5), and the regeneration rule.
+    fn bench_and_charging(&self) -> Result<(f64, f64), ParamError> {
+        let m = &self.mass;
+        let bench_rotating_mass_factor = m
+            .bench_rotating_mass_factor
+            .unwrap_or(m.rotating_mass_factor);
+        check(
+            "mass.bench_rotating_mass_factor",
+            bench_rotating_mass_factor,
+            (1.0..=2.0).contains(&bench_rotating_mass_factor),
+            "1 <= x <= 2",
+        )?;
+        if let Some(r) = &self.regeneration {
+            r.check("regeneration")?;
+        }
+        let charger_efficiency = self
+            .charging
+            .as_ref()
+            .map_or(PAPER_CHARGER_EFFICIENCY, |c| c.charger_efficiency);
+        check(
+            "charging.charger_efficiency",
+            charger_efficiency,
+            charger_efficiency > 0.0 && charger_efficiency <= 1.0,
+            "0 < x <= 1",
+        )?;
+        Ok((bench_rotating_mass_factor, charger_efficiency))
+    }
+
+    /// The tire model with warm coefficients `c_warm` (MODEL.md §3).
+    fn tire(&self, c_warm: [f64; 4]) -> Tire {
+        let t = &self.tires;
+        Tire {
+            c_warm,
+            k_cold: cold_factor(
+                t.cold_drop_frac,
+                t.cold_drop_from_c,
+                t.reference_temperature_c,
+            ),
+            t_ref_c: t.reference_temperature_c,
+            t_end_c: t.warm_temperature_c,
+            tau_s: t.time_constant_s,
+            running_rise_k: t.running_rise_k,
+        }
+    }
+
+    /// Checks `[tires]` (MODEL.md §3).
+    fn check_tires(&self) -> Result<(), ParamError> {
         let t = &self.tires;
         for (name, c) in [
             (
@@ -266,38 +439,19 @@ impl VehicleSpec {
             t.running_rise_k >= 0.0,
             ">= 0 K",
         )?;
+        Ok(())
+    }
 
-        let driveline = Driveline::new(&self.driveline)?;
-        let motor = Motor::new(&self.motor, motor_map)?;
-        let inverter = Inverter::new(&self.inverter)?;
-        let battery = Battery::new(&self.battery)?;
-        // The accessory models, validated now (a bad file is rejected
-        // before any trip runs) and kept validated.
-        if self.cabin.heater == CabinHeater::Coolant && self.drive != DriveKind::Cng {
-            return Err(ParamError::new(
-                "cabin.heater",
-                "coolant",
-                "ptc or heat_pump (coolant only with drive = cng)",
-            )
-            .into());
-        }
-        let mut accessories = self.accessories.clone();
-        if let Some(cal) = &self.calibration {
-            cal.validate()?;
-            accessories.calibration_kw = cal.aux_kw;
-        }
-        let accessory_models = accessory_models(&accessories, &self.cabin, self.drive)?;
-
-        // What the drive owns besides the electric parts, checked against
-        // the sections the file gives.
-        enum Own<'s> {
-            Bev,
-            Fcev(FuelCell),
-            Cng(Cng, &'s CngSpec),
-        }
-        let own = match (self.drive, &self.fuel_cell, &self.hydrogen) {
+    /// The drive's own parts (fuel cell and tank; the CNG drive), each
+    /// checked, and that the file gives exactly the sections of its drive.
+    fn own_drive(
+        &self,
+        driveline: &Driveline,
+        fc_curve_csv: Option<(&str, &str)>,
+    ) -> Result<Own<'_>, CurveOrParam> {
+        Ok(match (self.drive, &self.fuel_cell, &self.hydrogen) {
             (DriveKind::Cng, None, None) => match &self.cng {
-                Some(c) => Own::Cng(Cng::new(c, &driveline)?, c),
+                Some(c) => Own::Cng(Cng::new(c, driveline)?, c),
                 None => {
                     return Err(ParamError::new(
                         "cng",
@@ -338,9 +492,20 @@ impl VehicleSpec {
                 )
                 .into())
             }
-        };
+        })
+    }
+
+    /// The masses at `technology_year` with `own` and a battery of
+    /// `battery_mass_kg`, the total checked against the gross mass limit.
+    fn masses(
+        &self,
+        technology_year: f64,
+        own: &Own<'_>,
+        battery_mass_kg: f64,
+    ) -> Result<Masses, ParamError> {
+        let m = &self.mass;
         let mut empty_mass_kg = self.empty_mass_at(technology_year);
-        let mut battery_mass_kg = battery.mass_kg;
+        let mut battery_mass_kg = battery_mass_kg;
         // FCEV (MODEL.md §13.3): empty mass without traction battery + FC
         // system + tank with the full usable hydrogen + buffer + persons +
         // payload (**Decision**: constant over the trip).
@@ -383,35 +548,22 @@ impl VehicleSpec {
                         },
                         m.driver_kg
                     ),
-                )
-                .into());
+                ));
             }
         }
         let test_mass_kg = m
             .test_mass_kg
             .unwrap_or(curb_mass_kg + LOADED_VEHICLE_EXTRA_KG);
-        let bench_rotating_mass_factor = m
-            .bench_rotating_mass_factor
-            .unwrap_or(m.rotating_mass_factor);
-        check(
-            "mass.bench_rotating_mass_factor",
-            bench_rotating_mass_factor,
-            (1.0..=2.0).contains(&bench_rotating_mass_factor),
-            "1 <= x <= 2",
-        )?;
-        if let Some(r) = &self.regeneration {
-            r.check("regeneration")?;
-        }
-        let charger_efficiency = self
-            .charging
-            .as_ref()
-            .map_or(PAPER_CHARGER_EFFICIENCY, |c| c.charger_efficiency);
-        check(
-            "charging.charger_efficiency",
-            charger_efficiency,
-            charger_efficiency > 0.0 && charger_efficiency <= 1.0,
-            "0 < x <= 1",
-        )?;
+        Ok(Masses {
+            empty_kg: empty_mass_kg,
+            total_kg: mass_kg,
+            test_kg: test_mass_kg,
+        })
+    }
+
+    /// The road load of form `road` at test mass `test_mass_kg`.
+    fn road_load(&self, road: RoadLoadForm<'_>, test_mass_kg: f64) -> RoadLoad {
+        let t = &self.tires;
         let c_warm_table = [
             t.rolling_resistance_asphalt,
             t.rolling_resistance_concrete,
@@ -446,63 +598,12 @@ impl VehicleSpec {
                 )
             }
         };
-        let electric = ElectricParams {
-            motor,
-            inverter,
-            regen: self.regeneration,
-            traction_scale: self.calibration.as_ref().map_or(1.0, |c| c.traction_scale),
-        };
-        let drive = match own {
-            Own::Bev => DriveParams::Bev(Box::new(BevParams {
-                electric,
-                battery,
-                charger_efficiency,
-            })),
-            Own::Fcev(fuel_cell) => DriveParams::Fcev(Box::new(FcevParams {
-                electric,
-                buffer: battery,
-                fuel_cell,
-            })),
-            // (The CNG file's motor, inverter and battery served the
-            // empty-mass rule and their checks above: the vehicle has none.)
-            Own::Cng(cng, _) => DriveParams::Cng(Box::new(cng)),
-        };
-        let chassis = Chassis {
-            name: self.name.clone(),
-            empty_mass_kg,
-            driver_kg: m.driver_kg,
-            payload_kg: m.payload_kg,
-            mass_kg,
-            rotating_mass_factor: m.rotating_mass_factor,
+        RoadLoad {
             drag_coefficient,
             frontal_area_m2,
-            road_load_f1_n_per_mps: f1,
+            c_warm,
+            f1,
             coastdown,
-            test_mass_kg,
-            bench_rotating_mass_factor,
-            component_set: self.component_set.unwrap_or_default(),
-            gross_mass_limit_kg: m.gross_mass_limit_kg,
-            tire: Tire {
-                c_warm,
-                k_cold: cold_factor(
-                    t.cold_drop_frac,
-                    t.cold_drop_from_c,
-                    t.reference_temperature_c,
-                ),
-                t_ref_c: t.reference_temperature_c,
-                t_end_c: t.warm_temperature_c,
-                tau_s: t.time_constant_s,
-                running_rise_k: t.running_rise_k,
-            },
-            driveline,
-            accessories,
-            accessory_models,
-            cabin: self.cabin.clone(),
-        };
-        Ok(Vehicle {
-            chassis,
-            drive,
-            spec: self.clone(),
-        })
+        }
     }
 }
