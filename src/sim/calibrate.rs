@@ -20,18 +20,20 @@ pub const REL_TOL: f64 = 1e-6;
 /// apart and `calibrate` warns.
 pub const MIN_ANGLE_DEG: f64 = 10.0;
 
-/// The bench a cycle of §14.4 runs on (`udds`, `hwfet`, `us06`: `epa`;
-/// `sc03`: `epa_sc03`).
+/// The warm bench whose procedure drives `cycle` (MODEL.md §14.4:
+/// [`Bench::procedure_cycles`]; `udds`, `hwfet`, `us06`: `epa`; `sc03`:
+/// `epa_sc03`).
 pub fn bench_of(cycle: &str) -> Result<Bench, ParamError> {
-    match cycle {
-        "udds" | "hwfet" | "us06" => Ok(Bench::Epa),
-        "sc03" => Ok(Bench::EpaSc03),
-        other => Err(ParamError::new(
-            "--measured",
-            other,
-            "cycles udds, hwfet, us06, sc03 (the warm benches of MODEL.md §14.4)",
-        )),
-    }
+    [Bench::Epa, Bench::EpaSc03]
+        .into_iter()
+        .find(|b| b.procedure_cycles().contains(&cycle))
+        .ok_or_else(|| {
+            ParamError::new(
+                "--measured",
+                cycle,
+                "cycles udds, hwfet, us06, sc03 (the warm benches of MODEL.md §14.4)",
+            )
+        })
 }
 
 /// The plausible range of a measured bench result, Wh/km AC: below the
@@ -275,6 +277,21 @@ pub fn calibrate(
 mod tests {
     use super::*;
     use crate::model::datasheet::DataSheetFile;
+
+    #[test]
+    fn each_measured_cycle_names_its_bench() {
+        for (cycle, bench) in [
+            ("udds", Bench::Epa),
+            ("hwfet", Bench::Epa),
+            ("us06", Bench::Epa),
+            ("sc03", Bench::EpaSc03),
+        ] {
+            assert_eq!(bench_of(cycle).unwrap(), bench, "{cycle}");
+        }
+        for bad in ["wltc", "nedc", "3*udds"] {
+            assert_eq!(bench_of(bad).unwrap_err().field, "--measured", "{bad}");
+        }
+    }
 
     /// The Ioniq 5 of the catalogue, derived from its data sheet.
     fn ioniq() -> (VehicleSpec, std::path::PathBuf) {
