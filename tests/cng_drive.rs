@@ -180,7 +180,7 @@ fn fuel_monotone_in_efficiency_and_payload() {
     };
     let by_eta: Vec<f64> = [0.33, 0.36, 0.39, 0.41]
         .iter()
-        .map(|&x| fuel("cng.engine.max_brake_efficiency", x))
+        .map(|&x| fuel("drive.engine.max_brake_efficiency", x))
         .collect();
     assert!(by_eta.windows(2).all(|w| w[1] < w[0]), "{by_eta:?}");
     let by_payload: Vec<f64> = [0.0, 500.0, 1750.0, 2500.0]
@@ -201,7 +201,7 @@ fn sweep_over_the_drive_axis() {
         &spec,
         "name = \"drives\"\nseed = 1\n[base]\ndriver = \"standard\"\n[axes]\n\
          vehicle = [\"small_car\", \"small_truck\"]\ndrive = [\"bev\", \"fcev\", \"cng\"]\n\
-         \"vehicle.cng.engine.max_brake_efficiency\" = [0.36]\n\
+         \"vehicle.drive.engine.max_brake_efficiency\" = [0.36]\n\
          [output]\ntimeseries = { every_s = 60 }\npartition_by = [\"vehicle\"]\n",
     )
     .unwrap();
@@ -275,21 +275,21 @@ fn bad_cng_input_exits_2() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{bad}: {err}");
         assert!(
-            err.contains("cng.gearbox.gear_ratios") && err.contains(allowed),
+            err.contains("drive.gearbox.gear_ratios") && err.contains(allowed),
             "{err}"
         );
         assert!(err.contains("bad_gears.toml"), "{err}");
     }
     let cases = [
         (
-            "cng.engine.idle_speed_rpm",
+            "drive.engine.idle_speed_rpm",
             "1600.0",
             "0 < x < full_torque_from_rpm",
         ),
-        ("cng.engine.max_torque_nm", "0.0", "> 0 Nm"),
-        ("cng.engine.max_torque_nm", "-10.0", "> 0 Nm"),
-        ("cng.engine.max_brake_efficiency", "0.65", "0 < x < 0.6"),
-        ("cng.engine.max_brake_efficiency", "0.0", "0 < x < 0.6"),
+        ("drive.engine.max_torque_nm", "0.0", "> 0 Nm"),
+        ("drive.engine.max_torque_nm", "-10.0", "> 0 Nm"),
+        ("drive.engine.max_brake_efficiency", "0.65", "0 < x < 0.6"),
+        ("drive.engine.max_brake_efficiency", "0.0", "0 < x < 0.6"),
     ];
     for (i, (path, value, allowed)) in cases.iter().enumerate() {
         let spec = d.join(format!("bad{i}.toml"));
@@ -320,7 +320,7 @@ fn vehicle_preset_with_cng_drive() {
     assert!(o.status.success());
     let text = String::from_utf8(o.stdout).unwrap();
     let spec = evsweep::model::vehicle::VehicleSpec::from_toml_str(&text).unwrap();
-    assert_eq!(spec.drive, DriveKind::Cng);
+    assert_eq!(spec.drive.kind(), DriveKind::Cng);
     let v = spec.build(2020.0, None).unwrap();
     // MODEL.md §13.8: big truck 15 235.6 kg empty, 23 095.6 kg total
     assert!(
@@ -340,7 +340,7 @@ fn vehicle_preset_with_cng_drive() {
     // header names the files that hold its sources.
     let preset = evsweep::model::vehicle::preset_spec("big_truck", DriveKind::Cng).unwrap();
     assert_eq!(spec, preset);
-    assert!(text.contains("[cng.engine]") && text.contains("vehicles/cng/big_truck.toml"));
+    assert!(text.contains("[drive.engine]") && text.contains("vehicles/cng/big_truck.toml"));
     // every class's CNG variant at technology year 2020 (MODEL.md §13.4)
     for (class, total) in [
         ("small_car", 1533.2),
@@ -420,10 +420,14 @@ fn the_ghg_follows_the_vehicles_lhv() {
         wtt / j[kg].as_f64().unwrap()
     };
     let cng = per_kg("cng", None, "cng_kg");
-    let cng45 = per_kg("cng", Some("vehicle.cng.lhv_mj_per_kg=45"), "cng_kg");
+    let cng45 = per_kg("cng", Some("vehicle.drive.lhv_mj_per_kg=45"), "cng_kg");
     assert!(((cng45 - cng) - (-50.0)).abs() < 1e-6, "{cng} → {cng45}");
     let h2 = per_kg("fcev", None, "h2_kg");
-    let h2_110 = per_kg("fcev", Some("vehicle.hydrogen.lhv_mj_per_kg=110"), "h2_kg");
+    let h2_110 = per_kg(
+        "fcev",
+        Some("vehicle.drive.hydrogen.lhv_mj_per_kg=110"),
+        "h2_kg",
+    );
     let f_co2_per_mj = 44.01 / 16.043 * 1e3 / 50.0;
     let want = -9.96 / 0.74 * (f_co2_per_mj + 10.0);
     assert!(

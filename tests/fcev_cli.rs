@@ -179,3 +179,73 @@ fn a_drive_axis_sweeps_bev_and_fcev_into_one_dataset() {
     drives.sort();
     assert_eq!(drives, ["bev", "bev", "fcev", "fcev"]);
 }
+
+/// A vehicle file of the layout before `[drive]` is rejected naming its
+/// file, line and field and the upgrade; `evsweep vehicle --upgrade`
+/// rewrites it, after which it drives exactly as the preset does.
+#[test]
+fn old_drive_layout_is_rejected_and_upgraded() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let old =
+        std::fs::read_to_string(crate::common::root().join("tests/data/old_layout_fcev.toml"))
+            .unwrap();
+    std::fs::write(d.join("old.toml"), &old).unwrap();
+    let line = old.lines().position(|l| l.starts_with("drive = ")).unwrap() + 1;
+    let out = evsweep(d, &["trip", "--vehicle-file", "old.toml", "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!("old.toml:{line}: drive = fcev is not allowed")),
+        "{err}"
+    );
+    assert!(err.contains("evsweep vehicle --upgrade old.toml"), "{err}");
+    // Only a [cng] section, without the name: the section is the field.
+    let cng = "name = \"x\"\n\n[cng]\nstop_start = true\n";
+    std::fs::write(d.join("cng.toml"), cng).unwrap();
+    let err = String::from_utf8_lossy(&evsweep(d, &["trip", "--vehicle-file", "cng.toml"]).stderr)
+        .to_string();
+    assert!(
+        err.contains("cng.toml:3: cng = [cng] is not allowed"),
+        "{err}"
+    );
+
+    let up = evsweep(d, &["vehicle", "--upgrade", "old.toml"]);
+    assert_eq!(
+        up.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&up.stderr)
+    );
+    let new = std::fs::read_to_string(d.join("old.toml")).unwrap();
+    assert!(new.contains("[drive]\nkind = \"fcev\"") && new.contains("[drive.fuel_cell]"));
+    // A second upgrade is refused and leaves the file as it is.
+    let again = evsweep(d, &["vehicle", "--upgrade", "old.toml"]);
+    assert_eq!(again.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(d.join("old.toml")).unwrap(), new);
+    // The upgraded file drives as the preset it was copied from.
+    let file = json(&evsweep(
+        d,
+        &["trip", "--vehicle-file", "old.toml", "--json"],
+    ));
+    let preset = json(&evsweep(
+        d,
+        &[
+            "trip",
+            "--vehicle",
+            "small_car",
+            "--drive",
+            "fcev",
+            "--json",
+        ],
+    ));
+    for k in [
+        "h2_kg",
+        "consumption_kwh_per_100km",
+        "mass_kg",
+        "distance_km",
+    ] {
+        assert_eq!(file[k], preset[k], "{k}");
+        assert!(file[k].as_f64().unwrap() > 0.0, "{k}");
+    }
+}

@@ -18,7 +18,7 @@
 //!   fraction `c = 1 − SoC` at each requested temperature;
 //! - `curves.json`: what the curves were computed from (vehicle, motor data
 //!   sheet, SoC window, voltage parameters) and the file names;
-//! - where the vehicle has a CNG drive (its `[cng]`, or its preset class's,
+//! - where the vehicle has a CNG drive (its CNG `[drive]`, or its preset class's,
 //!   docs/MODEL.md §13.4): `engine_efficiency.csv` and `engine_full_load.csv`
 //!   (see `engine_curves`).
 //!
@@ -324,15 +324,15 @@ pub fn run(args: CurvesArgs) -> Result<(), CliError> {
     let json = serde_json::to_string_pretty(&meta).map_err(CliError::runtime)? + "\n";
 
     // The CNG engine's efficiency field and full-load curve (docs/MODEL.md
-    // §13.4): the vehicle file's `[cng]`, else its preset class's CNG drive.
-    let cng = match &vehicle.spec.cng {
-        Some(c) => Some(c.clone()),
-        None => crate::model::drive::cng::CngSpec::preset(&args.vehicle),
+    // §13.4): the vehicle file's CNG `[drive]`, else its preset class's CNG drive.
+    let cng = match &vehicle.spec.drive {
+        crate::model::vehicle::DriveSpec::Cng(c) => Some(c.clone()),
+        _ => crate::model::drive::cng::CngSpec::preset(&args.vehicle),
     };
     let engine_tables = match &cng {
         Some(c) => {
             let e = crate::model::engine::Engine::new(&c.engine)
-                .map_err(|e| CliError::input(format!("cng.{e}")))?;
+                .map_err(|e| CliError::input(format!("drive.{e}")))?;
             Some(super::engine_curves::tables(
                 &e,
                 args.speed_points,

@@ -125,10 +125,16 @@ enum Command {
     Vehicle {
         /// Preset name: small_car, big_car, small_truck or big_truck.
         #[arg(
-            required_unless_present_any = ["from_datasheet", "template"],
-            conflicts_with_all = ["from_datasheet", "template"]
+            required_unless_present_any = ["from_datasheet", "template", "upgrade"],
+            conflicts_with_all = ["from_datasheet", "template", "upgrade"]
         )]
         name: Option<String>,
+        /// Rewrite the vehicle file FILE of the layout before `[drive]`
+        /// (`drive = "fcev"` beside `[fuel_cell]` and `[hydrogen]`, or
+        /// `drive = "cng"` beside `[cng]`) to the `[drive]` table, in place,
+        /// comments kept.
+        #[arg(long, value_name = "FILE", conflicts_with_all = ["from_datasheet", "template"])]
+        upgrade: Option<std::path::PathBuf>,
         /// A data-sheet vehicle file (docs/MODEL.md §14.3, e.g. vehicles/catalog/*.toml).
         #[arg(long, value_name = "FILE", conflicts_with = "template")]
         from_datasheet: Option<std::path::PathBuf>,
@@ -137,7 +143,7 @@ enum Command {
         #[arg(long, value_name = "KIND", value_parser = ["datasheet"])]
         template: Option<String>,
         /// Drive technology: bev (default), fcev or cng (the class's BEV
-        /// preset with its CNG drive, vehicles/cng/<class>.toml, as [cng]).
+        /// preset with its CNG drive, vehicles/cng/<class>.toml, as [drive]).
         #[arg(long, default_value = "bev")]
         drive: String,
     },
@@ -239,6 +245,10 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Command::Vehicle {
             template: Some(_), ..
         } => unix::print(&crate::model::datasheet_template::datasheet_template()),
+        Command::Vehicle {
+            upgrade: Some(path),
+            ..
+        } => vehicle::upgrade(&path),
         Command::Vehicle { name, drive, .. } => {
             let name = name.unwrap_or_default();
             match match drive.as_str() {

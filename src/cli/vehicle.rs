@@ -6,6 +6,28 @@ use crate::model::datasheet::{annotated_toml, DataSheetFile};
 use crate::sim::config::vehicle_toml;
 use std::path::Path;
 
+/// Rewrites the vehicle file at `path` from the layout before `[drive]` to
+/// it ([`crate::model::vehicle::upgrade::upgrade_text`]), in place, and
+/// says so on stderr.
+pub fn upgrade(path: &Path) -> Result<(), CliError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::input(format!("cannot read {name}: {e}")))?;
+    let new = crate::model::vehicle::upgrade::upgrade_text(&text)
+        .map_err(|e| CliError::input(format!("{name}: {e}")))?;
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let file = path
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    crate::output::write_atomic(dir, &file, new.as_bytes()).map_err(CliError::runtime)?;
+    eprintln!("evsweep: {name}: rewritten to the [drive] layout");
+    Ok(())
+}
+
 /// Prints the vehicle derived from the data-sheet file at `path`.
 pub fn datasheet(path: &Path) -> Result<(), CliError> {
     let name = path.display().to_string();

@@ -621,7 +621,7 @@ impl GhgFactors {
 
     /// Methane well to tank, g CO₂e per kg fuel at biomethane share `b`:
     /// `LHV·((1 − b)·EF_up + b·EF_bio) + e_comp·EF_grid + l·((1 − b)·GWP_fossil + b·GWP_bio)`,
-    /// LHV the vehicle's (`cng.lhv_mj_per_kg`, [`LHV_CNG_J_PER_KG`] by default).
+    /// LHV the vehicle's (the CNG `drive.lhv_mj_per_kg`, [`LHV_CNG_J_PER_KG`] by default).
     pub fn methane_wtt_g_per_kg(&self, b: f64, lhv_j_per_kg: f64) -> f64 {
         lhv_j_per_kg * ((1.0 - b) * self.ng_upstream_g_per_j + b * self.biomethane_wtt_g_per_j)
             + self.cng_compression_j_per_kg * self.grid_g_per_j

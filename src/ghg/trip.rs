@@ -51,7 +51,7 @@ pub enum TripEnergy {
     Methane {
         /// CNG, kg.
         cng_kg: f64,
-        /// The vehicle's fuel LHV, J/kg (`cng.lhv_mj_per_kg`).
+        /// The vehicle's fuel LHV, J/kg (`drive.lhv_mj_per_kg` of a CNG drive).
         lhv_j_per_kg: f64,
     },
 }

@@ -11,7 +11,7 @@ use super::components::{ComponentSet, RegenRule};
 use super::datasheet_rules::{self as rules, positive, Origins};
 use super::modern2022b::Semiconductor;
 use super::vehicle::{
-    BodyParams, ChargingParams, DriveKind, MassParams, RoadLoadParams, VehicleSpec,
+    BodyParams, ChargingParams, DriveSpec, MassParams, RoadLoadParams, VehicleSpec,
 };
 use super::ParamError;
 use serde::{Deserialize, Serialize};
@@ -245,10 +245,7 @@ impl DataSheetFile {
             },
             component_set: Some(set),
             // A data sheet describes a battery-electric vehicle.
-            drive: DriveKind::Bev,
-            fuel_cell: None,
-            hydrogen: None,
-            cng: None,
+            drive: DriveSpec::Bev,
             mass: MassParams {
                 driver_kg: PERSONS_KG,
                 payload_kg: PAYLOAD_KG,

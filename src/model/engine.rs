@@ -16,7 +16,7 @@ use std::f64::consts::PI;
 /// rad/s per rpm.
 pub const RADPS_PER_RPM: f64 = PI / 30.0;
 
-/// Engine parameters as in the vehicle file's `[cng.engine]` section.
+/// Engine parameters as in the vehicle file's `[drive.engine]` section (CNG).
 ///
 /// Defaults are the big truck's IVECO/FPT Cursor 13 NG (S-Way NP 460,
 /// MODEL.md §13.4); the other classes' presets are in `vehicles/`.

@@ -17,7 +17,7 @@ use crate::model::motor::{MotorMap, MotorMapError};
 use crate::model::terrain::{BeyondEnd, ElevationProfile, TerrainError};
 use crate::model::tire::Surface;
 use crate::model::vehicle::{
-    preset_text_for, DriveKind, DriveParams, Vehicle, VehicleSpec, PRESET_NAMES,
+    preset_text_for, DriveKind, DriveParams, DriveSpec, Vehicle, VehicleSpec, PRESET_NAMES,
 };
 use crate::model::ParamError;
 use crate::rng::StableHasher;
@@ -486,6 +486,24 @@ fn vehicle_toml_at(
                 source_name: source_name.clone(),
                 message: e.to_string(),
             })?;
+    // A file of the layout before `[drive]`: say so where it says it.
+    if let Some((key, value)) = old_drive_layout(&table) {
+        return Err(ConfigError::VehicleField {
+            source_name: source_name.clone(),
+            line: field_line(&text, key),
+            error: ParamError::new(
+                key,
+                value,
+                format!(
+                    "a [drive] table with the drive's kind and its own sections below it \
+                     ([drive] kind = \"fcev\" with [drive.fuel_cell] and [drive.hydrogen]; \
+                     [drive] kind = \"cng\" with the [cng] keys and [drive.engine], \
+                     [drive.gearbox], [drive.tank], [drive.mass]): the file has the layout \
+                     before it, which `evsweep vehicle --upgrade {name}` rewrites"
+                ),
+            ),
+        });
+    }
     // `base = "small_car"` (a preset or another file, relative to this
     // one): the file gives only what differs from it.
     let inherited = match table.remove("base") {
@@ -533,7 +551,11 @@ fn vehicle_toml_at(
         }
     };
     if let Some(d) = drive {
-        let own = table.get("drive").and_then(|v| v.as_str()).unwrap_or("bev");
+        let own = table
+            .get("drive")
+            .and_then(|d| d.get("kind"))
+            .and_then(|v| v.as_str())
+            .unwrap_or("bev");
         if own != d.name() {
             return Err(ParamError::new(
                 "drive",
@@ -549,6 +571,20 @@ fn vehicle_toml_at(
         check_vehicle_text(&text, &table, &source_name)?;
     }
     Ok((table, dir))
+}
+
+/// The first key of vehicle `table` in the layout before the `[drive]`
+/// table (a `drive` name beside `[fuel_cell]`, `[hydrogen]` or `[cng]`
+/// sections), with its value as the file gives it; `None` for the
+/// `[drive]` layout.
+pub fn old_drive_layout(table: &toml::Table) -> Option<(&'static str, String)> {
+    if let Some(toml::Value::String(d)) = table.get("drive") {
+        return Some(("drive", d.clone()));
+    }
+    ["fuel_cell", "hydrogen", "cng"]
+        .into_iter()
+        .find(|k| table.contains_key(*k))
+        .map(|k| (k, format!("[{k}]")))
 }
 
 /// Checks a vehicle file with its text at hand, so that an error names the
@@ -615,7 +651,7 @@ fn check_spec(
         Ok(sheet) => sheet.derive().map_err(located)?.spec,
         Err(spec) => spec,
     };
-    if let Some(c) = &spec.cng {
+    if let DriveSpec::Cng(c) = &spec.drive {
         let d = crate::model::driveline::Driveline::new(&spec.driveline).map_err(located)?;
         crate::model::drive::cng::Cng::new(c, &d).map_err(located)?;
     }
@@ -682,8 +718,9 @@ pub fn vehicle_from_table(
     } else {
         toml::Table::try_into(table).map_err(toml_error)?
     };
-    let curve = match spec.fuel_cell.as_ref().map(|f| f.curve.as_str()) {
-        Some(f) if f.ends_with(".csv") => {
+    let curve = match &spec.drive {
+        DriveSpec::Fcev { fuel_cell, .. } if fuel_cell.curve.ends_with(".csv") => {
+            let f = &fuel_cell.curve;
             let path = dir.join(f);
             Some((read(&path)?, path.display().to_string()))
         }

@@ -116,6 +116,45 @@ pub fn choices(field: &str) -> Option<&'static [&'static str]> {
     })
 }
 
+/// The drive whose `[drive]` table holds vehicle path `rel`
+/// (`drive.fuel_cell.*` and `drive.hydrogen.*` the FCEV's, any other
+/// `drive.*` the CNG drive's); `None` for a path every vehicle has.
+pub fn drive_of_path(rel: &str) -> Option<&'static str> {
+    let mut parts = rel.split('.');
+    if parts.next() != Some("drive") {
+        return None;
+    }
+    Some(match parts.next() {
+        Some("fuel_cell" | "hydrogen") => "fcev",
+        _ => "cng",
+    })
+}
+
+/// Whether vehicle `table` has path `rel`'s drive section: always for a
+/// path every vehicle has ([`drive_of_path`]).
+pub fn has_drive_section(table: &toml::Table, rel: &str) -> bool {
+    drive_of_path(rel).is_none_or(|kind| {
+        table
+            .get("drive")
+            .and_then(|d| d.get("kind"))
+            .and_then(toml::Value::as_str)
+            == Some(kind)
+    })
+}
+
+/// The new path of a vehicle path of the layout before `[drive]`:
+/// `vehicle.fuel_cell.x` and `vehicle.hydrogen.x` lie below
+/// `vehicle.drive.`, `vehicle.cng.x` is `vehicle.drive.x`; `None` for
+/// any other path.
+pub fn moved_vehicle_path(path: &str) -> Option<String> {
+    let rest = path.strip_prefix(VEHICLE_PREFIX)?;
+    if rest.starts_with("fuel_cell.") || rest.starts_with("hydrogen.") {
+        return Some(format!("{VEHICLE_PREFIX}drive.{rest}"));
+    }
+    rest.strip_prefix("cng.")
+        .map(|r| format!("{VEHICLE_PREFIX}drive.{r}"))
+}
+
 /// The dotted paths of the leaves of a vehicle TOML tree that lie inside a
 /// section (`motor.max_efficiency`, `battery.voltage.p1`), and a top-level
 /// `component_set`; the top-level `name` and `description` are not parameters.

@@ -19,8 +19,9 @@ use super::cell::ParamValue;
 use super::error::{chain, thousands, Location, SpecError};
 use super::grid::{Grid, GridProblem};
 use super::paths::{
-    check_ghg_value, check_trip_value, check_vehicle_value, suggest, toml_text, vehicle_leaves,
-    GHG_PREFIX, TRIP_FIELDS, VEHICLE_PREFIX,
+    check_ghg_value, check_trip_value, check_vehicle_value, drive_of_path, has_drive_section,
+    moved_vehicle_path, suggest, toml_text, vehicle_leaves, GHG_PREFIX, TRIP_FIELDS,
+    VEHICLE_PREFIX,
 };
 use super::resolve::Core;
 use super::sample::is_meta_axis;
@@ -181,7 +182,12 @@ pub fn load_spec(
                 at: at(span),
                 context: context.into(),
                 path: path.to_string(),
-                suggestions: suggest(path, known.iter().map(String::as_str)),
+                // A path of the vehicle layout before `[drive]` names its
+                // new place first.
+                suggestions: match moved_vehicle_path(path) {
+                    Some(new) => vec![new],
+                    None => suggest(path, known.iter().map(String::as_str)),
+                },
             });
         }
     }
@@ -264,15 +270,16 @@ pub fn load_spec(
         }
         match path.strip_prefix(VEHICLE_PREFIX) {
             Some(rel) => {
-                // A drive's own section (`fuel_cell.*`, `hydrogen.*`) is
-                // checked against the vehicles that have it; the FCEV
-                // presets stand in where the spec names only BEVs.
-                let top = rel.split('.').next().unwrap_or(rel);
-                let drive_section = matches!(top, "fuel_cell" | "hydrogen" | "cng");
+                // A drive's own parameter (`drive.fuel_cell.*`,
+                // `drive.hydrogen.*` of the FCEV, any other `drive.*` of
+                // the CNG drive) is checked against the vehicles of that
+                // drive; its presets stand in where the spec names none.
+                let drive_section = drive_of_path(rel).is_some();
+                let has = |table: &toml::Table| has_drive_section(table, rel);
                 let mut checked = false;
                 for (_, t) in core.vehicle_tables() {
                     if let Ok((table, _)) = t {
-                        if drive_section && !table.contains_key(top) {
+                        if drive_section && !has(table) {
                             continue;
                         }
                         checked = true;
@@ -285,7 +292,7 @@ pub fn load_spec(
                         if let Ok((table, _)) =
                             crate::sim::config::vehicle_toml_for(name, Some(drive), base_dir)
                         {
-                            if table.contains_key(top) {
+                            if has(&table) {
                                 check_vehicle_value(&table, rel, v)
                                     .map_err(|m| value_err(context, path, span, m))?;
                             }

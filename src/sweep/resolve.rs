@@ -265,12 +265,9 @@ impl Core {
                     vehicle_toml_for(&trip.vehicle, drive, &self.base_dir).map_err(|e| chain(&e))?
                 }
             };
-            // Which sections the vehicle has: a drive's own parameters
-            // (`fuel_cell.*`, `hydrogen.*`) apply to the cells of that drive.
-            let has_section = |t: &toml::Table, p: &str| {
-                let top = p.split('.').next().unwrap_or(p);
-                !matches!(top, "fuel_cell" | "hydrogen" | "cng") || t.contains_key(top)
-            };
+            // A drive's own parameters (`drive.*`) apply to the cells of
+            // that drive.
+            let has_section = super::paths::has_drive_section;
             let mut table = table;
             let axis_overrides = self.roles.iter().zip(&cell.axes).filter_map(|(r, v)| {
                 r.vehicle_path

@@ -44,6 +44,35 @@ fn bad_toml_syntax_has_line_and_column() {
 }
 
 #[test]
+fn a_path_of_the_layout_before_the_drive_table_names_its_new_one() {
+    for (old, new) in [
+        (
+            "vehicle.fuel_cell.rated_power_kw",
+            "vehicle.drive.fuel_cell.rated_power_kw",
+        ),
+        (
+            "vehicle.hydrogen.usable_kg",
+            "vehicle.drive.hydrogen.usable_kg",
+        ),
+        ("vehicle.cng.lhv_mj_per_kg", "vehicle.drive.lhv_mj_per_kg"),
+        (
+            "vehicle.cng.engine.max_torque_nm",
+            "vehicle.drive.engine.max_torque_nm",
+        ),
+    ] {
+        let e = err(&format!(
+            "name = \"x\"\n[base]\ndrive = \"cng\"\n[axes]\nvehicle = [\"small_car\"]\n\"{old}\" = [1.0]\n"
+        ));
+        assert_eq!(
+            e,
+            format!(
+                "sweeps/t.toml:6:1: axis `{old}`: unknown parameter path (did you mean `{new}`?)"
+            )
+        );
+    }
+}
+
+#[test]
 fn unknown_axis_path_suggests_the_nearest() {
     let e = err("name = \"x\"\n[axes]\nvehicle = [\"small_car\"]\n\"vehicle.motor.max_eficiency\" = [0.9]\n");
     assert_eq!(

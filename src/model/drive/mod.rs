@@ -61,7 +61,7 @@ pub enum DriveKind {
     /// Fuel-cell electric with buffer battery and hydrogen tank (§13.3).
     Fcev,
     /// CNG combustion engine with gearbox and CNG tank (§13.4), from the
-    /// `[cng]` section.
+    /// `[drive]` table with `kind = "cng"`.
     Cng,
 }
 

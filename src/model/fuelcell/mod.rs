@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 /// MODEL.md §13.3 keeps the MJ figure).
 pub const LHV_H2_MJ_PER_KG: f64 = 119.96;
 
-/// Fuel-cell parameters as in the vehicle file's `[fuel_cell]` section.
+/// Fuel-cell parameters as in the vehicle file's `[drive.fuel_cell]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FuelCellParams {
@@ -71,7 +71,7 @@ pub struct FuelCellParams {
     pub system_mass_kg_per_kw: f64,
 }
 
-/// Hydrogen tank as in the vehicle file's `[hydrogen]` section.
+/// Hydrogen tank as in the vehicle file's `[drive.hydrogen]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HydrogenParams {

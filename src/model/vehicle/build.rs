@@ -1,7 +1,7 @@
 //! Validation: a [`VehicleSpec`] becomes a [`Vehicle`] (the only place
 //! that rejects bad values, each error naming the field as in the file).
 
-use super::spec::{BodyParams, VehicleSpec};
+use super::spec::{BodyParams, DriveSpec, VehicleSpec};
 use super::{accessory_models, preset_spec, Chassis, DriveParams, Tire, Vehicle};
 use crate::model::accessories::{Accessories, AccessoryParams, CabinHeater};
 use crate::model::battery::Battery;
@@ -318,7 +318,7 @@ impl VehicleSpec {
     /// their models, checked (MODEL.md §8, §16.3): a coolant heater only on
     /// the CNG drive.
     fn accessories(&self) -> Result<(AccessoryParams, [Accessories; 2]), ParamError> {
-        if self.cabin.heater == CabinHeater::Coolant && self.drive != DriveKind::Cng {
+        if self.cabin.heater == CabinHeater::Coolant && self.drive.kind() != DriveKind::Cng {
             return Err(ParamError::new(
                 "cabin.heater",
                 "coolant",
@@ -330,7 +330,7 @@ impl VehicleSpec {
             cal.validate()?;
             accessories.calibration_kw = cal.aux_kw;
         }
-        let models = accessory_models(&accessories, &self.cabin, self.drive)?;
+        let models = accessory_models(&accessories, &self.cabin, self.drive.kind())?;
         Ok((accessories, models))
     }
 
@@ -443,55 +443,29 @@ impl VehicleSpec {
     }
 
     /// The drive's own parts (fuel cell and tank; the CNG drive), each
-    /// checked, and that the file gives exactly the sections of its drive.
+    /// checked.
     fn own_drive(
         &self,
         driveline: &Driveline,
         fc_curve_csv: Option<(&str, &str)>,
     ) -> Result<Own<'_>, CurveOrParam> {
-        Ok(match (self.drive, &self.fuel_cell, &self.hydrogen) {
-            (DriveKind::Cng, None, None) => match &self.cng {
-                Some(c) => Own::Cng(Cng::new(c, driveline)?, c),
-                None => {
-                    return Err(ParamError::new(
-                        "cng",
-                        "(missing)",
-                        "a [cng] section for drive = cng (vehicles/cng/ holds the presets')",
-                    )
-                    .into())
-                }
-            },
-            (DriveKind::Cng, _, _) => {
-                return Err(ParamError::new(
-                    "drive",
-                    "cng",
-                    "fcev where [fuel_cell] or [hydrogen] is given",
-                )
-                .into())
-            }
-            (_, _, _) if self.cng.is_some() => {
-                return Err(
-                    ParamError::new("drive", self.drive.name(), "cng where [cng] is given").into(),
-                )
-            }
-            (DriveKind::Bev, None, None) => Own::Bev,
-            (DriveKind::Bev, _, _) => {
-                return Err(ParamError::new(
-                    "drive",
-                    "bev",
-                    "fcev where [fuel_cell] or [hydrogen] is given",
-                )
-                .into())
-            }
-            (DriveKind::Fcev, Some(f), Some(h)) => Own::Fcev(FuelCell::new(f, h, fc_curve_csv)?),
-            (DriveKind::Fcev, f, _) => {
-                return Err(ParamError::new(
-                    if f.is_none() { "fuel_cell" } else { "hydrogen" },
-                    "(missing)",
-                    "a [fuel_cell] and a [hydrogen] section for drive = fcev",
-                )
-                .into())
-            }
+        Ok(match &self.drive {
+            DriveSpec::Bev => Own::Bev,
+            DriveSpec::Fcev {
+                fuel_cell,
+                hydrogen,
+            } => Own::Fcev(FuelCell::new(fuel_cell, hydrogen, fc_curve_csv).map_err(
+                |e| match e {
+                    // The fuel cell names its fields from its own sections,
+                    // which lie below `[drive]`.
+                    CurveOrParam::Param(mut p) => {
+                        p.field = format!("drive.{}", p.field);
+                        CurveOrParam::Param(p)
+                    }
+                    c => c,
+                },
+            )?),
+            DriveSpec::Cng(c) => Own::Cng(Cng::new(c, driveline)?, c),
         })
     }
 
@@ -538,7 +512,7 @@ impl VehicleSpec {
                          {battery_mass_kg:.1}{} + driver {} kg)",
                         g - (mass_kg - m.payload_kg),
                         if fc_mass_kg > 0.0 {
-                            let what = match self.drive {
+                            let what = match self.drive.kind() {
                                 DriveKind::Cng => "CNG tank and gas",
                                 _ => "fuel cell and tank",
                             };

@@ -11,11 +11,12 @@ mod build;
 mod spec;
 #[cfg(test)]
 mod tests;
+pub mod upgrade;
 
 pub use build::LOADED_VEHICLE_EXTRA_KG;
 pub use spec::{
-    BodyParams, ChargingParams, DragArea, MassParams, NamedDragArea, RoadLoadParams, TireParams,
-    VehicleSpec,
+    BodyParams, ChargingParams, DragArea, DriveSpec, MassParams, NamedDragArea, RoadLoadParams,
+    TireParams, VehicleSpec,
 };
 
 use super::accessories::{Accessories, AccessoryParams, CabinHeater, CabinParams};
@@ -59,8 +60,8 @@ fn preset_file(name: &str, drive: DriveKind) -> Option<&'static str> {
 /// The built-in preset of class `name` with drive `drive`, as a value.
 ///
 /// The BEV and FCEV presets are their files. The CNG preset (MODEL.md
-/// §13.4) is the class's BEV with `drive = "cng"` and the class's CNG
-/// section (`vehicles/cng/<class>.toml`): body, tires, driveline efficiency
+/// §13.4) is the class's BEV with the class's CNG drive as its `[drive]`
+/// (`vehicles/cng/<class>.toml`): body, tires, driveline efficiency
 /// and radius, accessories and cabin are the BEV's; its `[battery]`,
 /// `[motor]` and `[inverter]` stay in the file only for the empty-mass rule,
 /// which takes the BEV motor's rated power (the built vehicle has none of
@@ -69,8 +70,7 @@ pub fn preset_spec(name: &str, drive: DriveKind) -> Option<VehicleSpec> {
     match drive {
         DriveKind::Cng => {
             let mut spec = preset_spec(name, DriveKind::Bev)?;
-            spec.drive = DriveKind::Cng;
-            spec.cng = Some(CngSpec::preset(name)?);
+            spec.drive = DriveSpec::Cng(CngSpec::preset(name)?);
             spec.description = format!(
                 "{}, CNG: the BEV preset's vehicle with vehicles/cng/{name}.toml (MODEL.md 13.4)",
                 name.replace('_', " ")
@@ -94,7 +94,7 @@ pub fn preset_text_for(name: &str, drive: DriveKind) -> Option<Cow<'static, str>
     let body = toml::to_string(&spec).ok()?;
     Some(Cow::Owned(format!(
         "# evsweep vehicle preset: {}, CNG drive (MODEL.md §13.4): vehicles/{name}.toml\n\
-         # with drive = \"cng\" and vehicles/cng/{name}.toml as [cng]; [battery],\n\
+         # with vehicles/cng/{name}.toml as [drive] (kind = \"cng\"); [battery],\n\
          # [motor] and [inverter] serve only the empty-mass rule. The cabin is\n\
          # heated by the engine's coolant.\n\n{body}",
         name.replace('_', " ")

@@ -190,6 +190,46 @@ pub struct TireParams {
     pub running_rise_k: f64,
 }
 
+/// The vehicle file's `[drive]` table: its `kind` (`bev`, `fcev`, `cng`)
+/// and exactly that drive's own parameters under it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DriveSpec {
+    /// Battery-electric (the default): `[battery]` is the traction battery.
+    #[default]
+    Bev,
+    /// Fuel cell with buffer battery (MODEL.md §13.3): `[battery]` is the
+    /// buffer.
+    Fcev {
+        /// `[drive.fuel_cell]`: the fuel-cell system.
+        fuel_cell: FuelCellParams,
+        /// `[drive.hydrogen]`: the hydrogen tank.
+        hydrogen: HydrogenParams,
+    },
+    /// CNG (MODEL.md §13.4): `[drive]` holds the engine's keys and
+    /// `[drive.engine]`, `[drive.gearbox]`, `[drive.tank]`, `[drive.mass]`.
+    /// `[battery]`, `[motor]` and `[inverter]` are the class's BEV's (the
+    /// empty-mass rule takes the motor's rated power; nothing else of them
+    /// is used).
+    Cng(CngSpec),
+}
+
+impl DriveSpec {
+    /// Which drive this is.
+    pub fn kind(&self) -> DriveKind {
+        match self {
+            DriveSpec::Bev => DriveKind::Bev,
+            DriveSpec::Fcev { .. } => DriveKind::Fcev,
+            DriveSpec::Cng(_) => DriveKind::Cng,
+        }
+    }
+
+    /// Whether this is the default, battery-electric.
+    pub fn is_bev(&self) -> bool {
+        *self == DriveSpec::Bev
+    }
+}
+
 /// A complete vehicle file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -201,22 +241,10 @@ pub struct VehicleSpec {
     /// The component set the values come from (informational; MODEL.md §14).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub component_set: Option<ComponentSet>,
-    /// Drive technology (`bev` when absent). With `fcev`, `[battery]` is the
-    /// buffer battery and `[fuel_cell]` and `[hydrogen]` are required.
-    #[serde(default, skip_serializing_if = "DriveKind::is_bev")]
-    pub drive: DriveKind,
-    /// The fuel-cell system (FCEV).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fuel_cell: Option<FuelCellParams>,
-    /// The hydrogen tank (FCEV).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub hydrogen: Option<HydrogenParams>,
-    /// The CNG drive (MODEL.md §13.4): required with `drive = "cng"`, when
-    /// `[battery]`, `[motor]` and `[inverter]` are the class's BEV's (the
-    /// empty-mass rule takes the motor's rated power; nothing else of them
-    /// is used).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cng: Option<CngSpec>,
+    /// The drive, `[drive]` with its `kind` and its own parameters
+    /// ([`DriveSpec`]; default, without the table: battery-electric).
+    #[serde(default, skip_serializing_if = "DriveSpec::is_bev")]
+    pub drive: DriveSpec,
     /// Masses.
     pub mass: MassParams,
     /// Body: c_w and A (or `[road_load]`, not both).

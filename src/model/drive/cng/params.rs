@@ -77,7 +77,8 @@ pub struct CngMassParams {
     pub exhaust_kg: f64,
 }
 
-/// The CNG drive as in the vehicle file's `[cng]` section and its subtables.
+/// The CNG drive as in the vehicle file's `[drive]` table (`kind = "cng"`)
+/// and its subtables; a `vehicles/cng/` file is one without the `kind`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CngSpec {
@@ -160,7 +161,7 @@ fn check(field: &str, v: f64, ok: bool, allowed: &str) -> Result<(), ParamError>
     if ok && v.is_finite() {
         Ok(())
     } else {
-        Err(ParamError::new(format!("cng.{field}"), v, allowed))
+        Err(ParamError::new(format!("drive.{field}"), v, allowed))
     }
 }
 
@@ -303,12 +304,12 @@ pub struct CngStep {
 
 impl Cng {
     /// Validates `spec` (errors name the field as in a vehicle file,
-    /// `cng.engine.max_torque_nm`); `driveline` gives the efficiency and wheel radius
+    /// `drive.engine.max_torque_nm`); `driveline` gives the efficiency and wheel radius
     /// (its ratios are the BEV's and not used: the gearbox replaces the main stage).
     pub fn new(spec: &CngSpec, driveline: &Driveline) -> Result<Self, ParamError> {
-        // Named as in the vehicle file: `cng.engine.*`, `cng.gearbox.*`.
+        // Named as in the vehicle file: `drive.engine.*`, `drive.gearbox.*`.
         let in_cng = |mut e: ParamError| {
-            e.field = format!("cng.{}", e.field);
+            e.field = format!("drive.{}", e.field);
             e
         };
         let engine = Engine::new(&spec.engine).map_err(in_cng)?;
