@@ -1,12 +1,12 @@
 //! Parameter paths: which names a spec may set, what each one affects
 //! (the trip, the vehicle, the route), suggestions for typos, and the
-//! per-value type check against [`TripConfig`] and [`VehicleSpec`]. Pure.
+//! per-value type check against [`crate::sim::config::TripConfig`] and [`VehicleSpec`]. Pure.
 
 use super::cell::ParamValue;
 use crate::model::vehicle::VehicleSpec;
-use crate::sim::config::TripConfig;
+use crate::sim::config::TripSpec;
 
-/// Every field of [`TripConfig`], by its serde name (a test keeps this in
+/// Every field of [`crate::sim::config::TripConfig`], by its serde name (a test keeps this in
 /// step with the struct).
 pub const TRIP_FIELDS: [&str; 36] = [
     "vehicle",
@@ -107,13 +107,52 @@ pub fn choices(field: &str) -> Option<&'static [&'static str]> {
         "surface" => &["asphalt", "concrete", "cobblestone", "unpaved"],
         "heating" => &["none", "preheat", "en_route", "auto", "optimal"],
         "variant" => &["paper2021", "extended"],
-        "conditions" => &crate::sim::config::ConditionsPreset::NAMES,
-        "bench" => &crate::sim::bench::Bench::NAMES,
+        "conditions" => &crate::sim::bench::ConditionsPreset::NAMES,
+        "bench" => &crate::sim::bench::UsBench::NAMES,
         "ghg_preset" => &crate::ghg::PRESET_NAMES,
         "ghg_pathway" => &crate::ghg::Pathway::NAMES,
         "ng_basis" => &crate::ghg::NgBasis::NAMES,
         _ => return None,
     })
+}
+
+/// The drive whose `[drive]` table holds vehicle path `rel`
+/// (`drive.fuel_cell.*` and `drive.hydrogen.*` the FCEV's, any other
+/// `drive.*` the CNG drive's); `None` for a path every vehicle has.
+pub fn drive_of_path(rel: &str) -> Option<&'static str> {
+    let mut parts = rel.split('.');
+    if parts.next() != Some("drive") {
+        return None;
+    }
+    Some(match parts.next() {
+        Some("fuel_cell" | "hydrogen") => "fcev",
+        _ => "cng",
+    })
+}
+
+/// Whether vehicle `table` has path `rel`'s drive section: always for a
+/// path every vehicle has ([`drive_of_path`]).
+pub fn has_drive_section(table: &toml::Table, rel: &str) -> bool {
+    drive_of_path(rel).is_none_or(|kind| {
+        table
+            .get("drive")
+            .and_then(|d| d.get("kind"))
+            .and_then(toml::Value::as_str)
+            == Some(kind)
+    })
+}
+
+/// The new path of a vehicle path of the layout before `[drive]`:
+/// `vehicle.fuel_cell.x` and `vehicle.hydrogen.x` lie below
+/// `vehicle.drive.`, `vehicle.cng.x` is `vehicle.drive.x`; `None` for
+/// any other path.
+pub fn moved_vehicle_path(path: &str) -> Option<String> {
+    let rest = path.strip_prefix(VEHICLE_PREFIX)?;
+    if rest.starts_with("fuel_cell.") || rest.starts_with("hydrogen.") {
+        return Some(format!("{VEHICLE_PREFIX}drive.{rest}"));
+    }
+    rest.strip_prefix("cng.")
+        .map(|r| format!("{VEHICLE_PREFIX}drive.{r}"))
 }
 
 /// The dotted paths of the leaves of a vehicle TOML tree that lie inside a
@@ -187,7 +226,8 @@ pub fn check_trip_value(field: &str, value: &ParamValue) -> Result<(), String> {
     }
     let mut t = toml::Table::new();
     t.insert(field.to_string(), value.to_toml());
-    match t.try_into::<TripConfig>() {
+    // The spec form: one value alone, without the fields it combines with.
+    match t.try_into::<TripSpec>() {
         Ok(_) => Ok(()),
         Err(e) => Err(format!(
             "{shown}: {} (got {})",
@@ -283,7 +323,7 @@ pub fn check_vehicle_value(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::config::vehicle_toml;
+    use crate::sim::config::{vehicle_toml, TripConfig};
     use crate::suggest::edit_distance;
     use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! and its place), reference specs, ids, resolution.
 
 use super::*;
-use crate::sim::config::ConditionsPreset;
+use crate::sim::bench::Bench;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -41,6 +41,35 @@ fn reference(name: &str) -> Plan {
 fn bad_toml_syntax_has_line_and_column() {
     let e = err("name = \"x\"\n[axes]\ndriver = [\"passive\"\nseason = [\"winter\"]\n");
     assert!(e.starts_with("sweeps/t.toml:4:1: "), "{e}");
+}
+
+#[test]
+fn a_path_of_the_layout_before_the_drive_table_names_its_new_one() {
+    for (old, new) in [
+        (
+            "vehicle.fuel_cell.rated_power_kw",
+            "vehicle.drive.fuel_cell.rated_power_kw",
+        ),
+        (
+            "vehicle.hydrogen.usable_kg",
+            "vehicle.drive.hydrogen.usable_kg",
+        ),
+        ("vehicle.cng.lhv_mj_per_kg", "vehicle.drive.lhv_mj_per_kg"),
+        (
+            "vehicle.cng.engine.max_torque_nm",
+            "vehicle.drive.engine.max_torque_nm",
+        ),
+    ] {
+        let e = err(&format!(
+            "name = \"x\"\n[base]\ndrive = \"cng\"\n[axes]\nvehicle = [\"small_car\"]\n\"{old}\" = [1.0]\n"
+        ));
+        assert_eq!(
+            e,
+            format!(
+                "sweeps/t.toml:6:1: axis `{old}`: unknown parameter path (did you mean `{new}`?)"
+            )
+        );
+    }
 }
 
 #[test]
@@ -371,8 +400,8 @@ fn reference_specs_load_with_expected_sizes() {
         assert_eq!(t.vehicle.chassis.payload_kg, 0.0);
         assert!(!t.conditions.accessories_on);
         assert_eq!(
-            r.config(&p.grid.cell(i)).unwrap().conditions,
-            ConditionsPreset::TypeApproval
+            r.config(&p.grid.cell(i)).unwrap().bench,
+            Bench::TypeApproval
         );
     }
 }
