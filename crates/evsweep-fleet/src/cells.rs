@@ -16,8 +16,9 @@
 //! shortest form (`2030`, `0.95`), so an integer axis matches an integer
 //! year whichever type Parquet or the Hive path gave it.
 
-use super::FleetError;
+use super::ProjectionError;
 use evsweep::fleet::compute::{GhgRate, Rates};
+use evsweep::fleet::FleetError;
 use evsweep::fleet::{data_sheet_bench, FleetSpec, BEV};
 use evsweep::output::{Manifest, MANIFEST_FILE, SUMMARY_COLUMNS, SUMMARY_TABLE};
 use evsweep::sim::bench::Bench;
@@ -61,15 +62,15 @@ const FROM_NOWHERE: &str = "neither an axis nor set in its [base]";
 
 /// Every visible file under the summary tree must be a Parquet part:
 /// Polars would try to read anything else. Returns the number of parts.
-fn check_summary_files(sweep: &Path, dir: &Path) -> Result<usize, FleetError> {
+fn check_summary_files(sweep: &Path, dir: &Path) -> Result<usize, ProjectionError> {
     let io = |path: &Path, source| {
-        FleetError::Output(evsweep::output::OutputError::Io {
+        ProjectionError::Output(evsweep::output::OutputError::Io {
             path: path.to_path_buf(),
             source,
         })
     };
     if !dir.is_dir() {
-        return Err(FleetError::NoSummary {
+        return Err(ProjectionError::NoSummary {
             path: sweep.to_path_buf(),
         });
     }
@@ -88,12 +89,12 @@ fn check_summary_files(sweep: &Path, dir: &Path) -> Result<usize, FleetError> {
             {
                 parts += 1;
             } else {
-                return Err(FleetError::StrayFile { path });
+                return Err(ProjectionError::StrayFile { path });
             }
         }
     }
     if parts == 0 {
-        return Err(FleetError::NoSummary {
+        return Err(ProjectionError::NoSummary {
             path: sweep.to_path_buf(),
         });
     }
@@ -102,16 +103,16 @@ fn check_summary_files(sweep: &Path, dir: &Path) -> Result<usize, FleetError> {
 
 /// The `[base]` table of the sweep's spec, from its manifest; empty when
 /// the sweep has no manifest (a table written by other means).
-fn manifest_base(sweep: &Path) -> Result<toml::Table, FleetError> {
+fn manifest_base(sweep: &Path) -> Result<toml::Table, ProjectionError> {
     let Some(m) = Manifest::read(sweep)? else {
         return Ok(toml::Table::new());
     };
     let spec: toml::Table = m.spec_text.parse().map_err(|e: toml::de::Error| {
         let file = sweep.join(MANIFEST_FILE).display().to_string();
-        FleetError::Toml {
+        ProjectionError::Fleet(FleetError::Toml {
             at: Location::file(&file),
             message: format!("spec_text: {}", e.message().trim_end()),
-        }
+        })
     })?;
     Ok(match spec.get("base") {
         Some(toml::Value::Table(t)) => t.clone(),
@@ -156,13 +157,13 @@ impl SweepCells {
         sweep: &Path,
         params: &[&str],
         values: &[&'static str],
-    ) -> Result<Self, FleetError> {
+    ) -> Result<Self, ProjectionError> {
         let values: Vec<&'static str> = std::iter::once(CONSUMPTION)
             .chain(values.iter().copied())
             .collect();
         let dir = sweep.join(SUMMARY_TABLE);
         check_summary_files(sweep, &dir)?;
-        let pl = |source: PolarsError| FleetError::Polars {
+        let pl = |source: PolarsError| ProjectionError::Polars {
             sweep: sweep.to_path_buf(),
             message: source.to_string(),
         };
@@ -180,7 +181,7 @@ impl SweepCells {
         let schema = lf.collect_schema().map_err(pl)?;
         for &c in ["cell_id", "cell_status", "error"].iter().chain(&values) {
             if schema.get(c).is_none() {
-                return Err(FleetError::MissingColumn {
+                return Err(ProjectionError::MissingColumn {
                     sweep: sweep.to_path_buf(),
                     column: c.to_string(),
                 });
@@ -248,7 +249,7 @@ impl SweepCells {
                 }
             }
         }
-        let strings = |c: &str| -> Result<Vec<Option<String>>, FleetError> {
+        let strings = |c: &str| -> Result<Vec<Option<String>>, ProjectionError> {
             Ok(df
                 .column(c)
                 .map_err(pl)?
@@ -293,20 +294,20 @@ impl SweepCells {
 
     /// The battery-side consumption, kWh/100 km, of the one ok cell that
     /// matches `query`.
-    pub(crate) fn consumption(&self, query: &Query) -> Result<f64, FleetError> {
+    pub(crate) fn consumption(&self, query: &Query) -> Result<f64, ProjectionError> {
         Ok(self.lookup(query, &[CONSUMPTION])?[0])
     }
 
     /// The result columns `want` (each read by [`SweepCells::read`]) of the
     /// one ok cell that matches `query`; each must be finite.
-    pub(crate) fn lookup(&self, query: &Query, want: &[&str]) -> Result<Vec<f64>, FleetError> {
+    pub(crate) fn lookup(&self, query: &Query, want: &[&str]) -> Result<Vec<f64>, ProjectionError> {
         let combination = query
             .iter()
             .filter(|(k, _)| self.is_column(k) || !QUIET.contains(k))
             .map(|(k, v)| format!("{k}={v}"))
             .collect::<Vec<_>>()
             .join(" ");
-        let missing = |reason: String| FleetError::MissingCell {
+        let missing = |reason: String| ProjectionError::MissingCell {
             sweep: self.sweep.clone(),
             combination: combination.clone(),
             reason,
@@ -339,7 +340,7 @@ impl SweepCells {
             [] => return Err(missing(String::new())),
             [row] => *row,
             _ => {
-                return Err(FleetError::AmbiguousCell {
+                return Err(ProjectionError::AmbiguousCell {
                     sweep: self.sweep.clone(),
                     combination,
                     count: rows.len(),
@@ -349,7 +350,7 @@ impl SweepCells {
         };
         let cell_id = self.cell_id[row].clone().unwrap_or_default();
         if self.status[row].as_deref() != Some("ok") {
-            return Err(FleetError::FailedCell {
+            return Err(ProjectionError::FailedCell {
                 sweep: self.sweep.clone(),
                 combination,
                 cell_id,
@@ -367,7 +368,7 @@ impl SweepCells {
                     .and_then(|(_, v)| v[row]);
                 match v {
                     Some(c) if c.is_finite() => Ok(c),
-                    other => Err(FleetError::FailedCell {
+                    other => Err(ProjectionError::FailedCell {
                         sweep: self.sweep.clone(),
                         combination: combination.clone(),
                         cell_id: cell_id.clone(),
@@ -395,7 +396,7 @@ pub(crate) fn fleet_rates(
     spec: &FleetSpec,
     from: &Path,
     ta_dir: &Path,
-) -> Result<Rates, FleetError> {
+) -> Result<Rates, ProjectionError> {
     let month_axis = spec.months.axis();
     let by_drive = spec
         .classes

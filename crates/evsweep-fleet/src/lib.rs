@@ -53,7 +53,10 @@
 #![warn(missing_docs)]
 
 mod cells;
+mod error;
 mod write;
+
+pub use error::ProjectionError;
 
 #[cfg(test)]
 mod tests;
@@ -165,13 +168,13 @@ impl fmt::Display for FleetReport {
 }
 
 /// Loads a fleet spec file and validates it.
-pub fn load_fleet(path: &Path) -> Result<FleetSpec, FleetError> {
+pub fn load_fleet(path: &Path) -> Result<FleetSpec, ProjectionError> {
     read_fleet(path).map(|(_, spec)| spec)
 }
 
 /// The fleet file's text and its checked spec.
-fn read_fleet(path: &Path) -> Result<(String, FleetSpec), FleetError> {
-    let text = std::fs::read_to_string(path).map_err(|source| FleetError::ReadFleet {
+fn read_fleet(path: &Path) -> Result<(String, FleetSpec), ProjectionError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ProjectionError::ReadFleet {
         path: path.to_path_buf(),
         source,
     })?;
@@ -216,7 +219,7 @@ pub struct FleetPaths<'a> {
 /// All four tables are encoded in memory first and then each written
 /// under a temporary name and renamed, so a file under its final name is
 /// always complete; `fleet.toml` is written last, after the tables.
-pub fn run_fleet_command(paths: FleetPaths<'_>) -> Result<FleetReport, FleetError> {
+pub fn run_fleet_command(paths: FleetPaths<'_>) -> Result<FleetReport, ProjectionError> {
     let (text, spec) = read_fleet(paths.fleet)?;
     let ta_dir = type_approval_dir(&spec, paths.from, paths.type_approval);
     let rates = cells::fleet_rates(&spec, paths.from, &ta_dir)?;

@@ -161,10 +161,14 @@ fn malformed_toml_names_file_line_and_column() {
     };
     assert_eq!(at.file, "fleet.toml");
     assert_eq!(at.line(), Some(line_of(BASE, "annual_km = 3650")));
-    assert!(e.is_input_error());
     assert!(e
         .to_string()
         .starts_with(&format!("fleet.toml:{}:", at.line().unwrap())));
+    // The command's error: bad input (exit 2), with the same message.
+    let message = e.to_string();
+    let p = ProjectionError::from(e);
+    assert!(p.is_input_error());
+    assert_eq!(p.to_string(), message);
 }
 
 #[test]

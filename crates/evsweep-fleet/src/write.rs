@@ -2,7 +2,7 @@
 //! (IO, through [`evsweep::output::write_encoded`]: temporary name, fsync,
 //! rename).
 
-use super::{FleetError, ANNUAL_FILE, EMISSIONS_FILE, HOURLY_FILE, MONTHLY_FILE, SPEC_FILE};
+use super::{ProjectionError, ANNUAL_FILE, EMISSIONS_FILE, HOURLY_FILE, MONTHLY_FILE, SPEC_FILE};
 use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
 use arrow_schema::{Field, Schema};
 use evsweep::fleet::compute::{EmissionRow, FleetTotals, HourRow, MonthRow, Projection};
@@ -13,7 +13,7 @@ use evsweep::output::{
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-fn batch(table: &'static str, cols: Vec<(&str, ArrayRef)>) -> Result<RecordBatch, FleetError> {
+fn batch(table: &'static str, cols: Vec<(&str, ArrayRef)>) -> Result<RecordBatch, ProjectionError> {
     let fields: Vec<Field> = cols
         .iter()
         .map(|(n, a)| Field::new(*n, a.data_type().clone(), a.null_count() > 0))
@@ -22,7 +22,7 @@ fn batch(table: &'static str, cols: Vec<(&str, ArrayRef)>) -> Result<RecordBatch
         Arc::new(Schema::new(fields)),
         cols.into_iter().map(|c| c.1).collect(),
     )
-    .map_err(|source| FleetError::Arrow { table, source })
+    .map_err(|source| ProjectionError::Arrow { table, source })
 }
 
 fn f64s<T>(rows: &[T], f: impl Fn(&T) -> f64) -> ArrayRef {
@@ -44,7 +44,10 @@ fn u32s<T>(rows: &[T], f: impl Fn(&T) -> u32) -> ArrayRef {
 /// class's share of the fleet's energy; 1 for the total),
 /// `charging_efficiency_frac`, `bev_vehicle_km` (the kilometres the energy
 /// figures count), `ttw_mt_co2e_per_year`, `wtw_mt_co2e_per_year` (all drives).
-pub(crate) fn annual_batch(spec: &FleetSpec, p: &Projection) -> Result<RecordBatch, FleetError> {
+pub(crate) fn annual_batch(
+    spec: &FleetSpec,
+    p: &Projection,
+) -> Result<RecordBatch, ProjectionError> {
     let rows: Vec<&FleetTotals> = p.classes.iter().chain(std::iter::once(&p.total)).collect();
     let eta = spec.charging.efficiency_frac();
     batch(
@@ -110,7 +113,7 @@ pub(crate) fn annual_batch(spec: &FleetSpec, p: &Projection) -> Result<RecordBat
 /// (class-major). Columns: `class`, `vehicle`, `drive`, `share`, `stock`
 /// (stock × share, not rounded), `vehicle_km`, `ttw_mt_co2e_per_year`,
 /// `wtt_mt_co2e_per_year`, `wtw_mt_co2e_per_year`, `wtw_g_per_km`.
-pub(crate) fn emissions_batch(rows: &[EmissionRow]) -> Result<RecordBatch, FleetError> {
+pub(crate) fn emissions_batch(rows: &[EmissionRow]) -> Result<RecordBatch, ProjectionError> {
     let strings = |f: fn(&EmissionRow) -> &str| -> ArrayRef {
         Arc::new(StringArray::from_iter_values(rows.iter().map(f)))
     };
@@ -147,7 +150,7 @@ pub(crate) fn emissions_batch(rows: &[EmissionRow]) -> Result<RecordBatch, Fleet
 /// Columns: `class`, `vehicle`, `month` (1–12), `days`, `sweep_value` (the
 /// season or month the month maps onto), `vehicle_km`, `battery_gwh`,
 /// `grid_gwh`, `consumption_kwh_per_100km`.
-pub(crate) fn monthly_batch(rows: &[MonthRow]) -> Result<RecordBatch, FleetError> {
+pub(crate) fn monthly_batch(rows: &[MonthRow]) -> Result<RecordBatch, ProjectionError> {
     let strings = |f: fn(&MonthRow) -> &str| -> ArrayRef {
         Arc::new(StringArray::from_iter_values(rows.iter().map(f)))
     };
@@ -174,7 +177,7 @@ pub(crate) fn monthly_batch(rows: &[MonthRow]) -> Result<RecordBatch, FleetError
 /// (0-based), `month` (1–12), `day_of_year` (1-based), `weekday` (0 =
 /// Monday … 6 = Sunday), `hour` (0–23, local standard time),
 /// `grid_demand_mw`.
-pub(crate) fn hourly_batch(rows: &[HourRow]) -> Result<RecordBatch, FleetError> {
+pub(crate) fn hourly_batch(rows: &[HourRow]) -> Result<RecordBatch, ProjectionError> {
     batch(
         "hourly",
         vec![
@@ -197,7 +200,7 @@ pub(crate) fn write_tables(
     spec: &FleetSpec,
     p: &Projection,
     spec_text: &str,
-) -> Result<(), FleetError> {
+) -> Result<(), ProjectionError> {
     let batches = [
         (ANNUAL_FILE, annual_batch(spec, p)?),
         (MONTHLY_FILE, monthly_batch(&p.monthly)?),
