@@ -157,13 +157,16 @@ pub fn moved_vehicle_path(path: &str) -> Option<String> {
 
 /// The dotted paths of the leaves of a vehicle TOML tree that lie inside a
 /// section (`motor.max_efficiency`, `battery.voltage.p1`), and a top-level
-/// `component_set`; the top-level `name` and `description` are not parameters.
+/// `component_set`; the top-level `name` and `description` are not
+/// parameters, nor is `drive.kind`: the drive is chosen by the `drive`
+/// axis, and a vehicle path only varies the drive it has.
 pub fn vehicle_leaves(table: &toml::Table) -> Vec<String> {
     fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<String>) {
         for (k, v) in t {
             let path = format!("{prefix}.{k}");
             match v {
                 toml::Value::Table(sub) => walk(&path, sub, out),
+                _ if path == "drive.kind" => {}
                 _ => out.push(path),
             }
         }
@@ -378,6 +381,20 @@ mod tests {
             assert!(leaves.iter().any(|l| l == p), "{p}");
         }
         assert!(!leaves.iter().any(|l| l == "name" || l == "description"));
+    }
+
+    #[test]
+    fn the_drive_tag_is_not_a_parameter() {
+        let t: toml::Table = toml::from_str(
+            "[drive]\nkind = \"cng\"\nlhv_mj_per_kg = 47.1\n[drive.engine]\nrated_power_kw = 240.0\n",
+        )
+        .unwrap();
+        let mut leaves = vehicle_leaves(&t);
+        leaves.sort();
+        assert_eq!(
+            leaves,
+            ["drive.engine.rated_power_kw", "drive.lhv_mj_per_kg"]
+        );
     }
 
     #[test]
