@@ -204,7 +204,7 @@ pub struct ChargingSpec {
     /// place of its vehicle's own: `{ car = "heat_pump" }`. A class not
     /// named keeps its vehicle's.
     #[serde(default)]
-    pub heater: BTreeMap<String, crate::model::accessories::CabinHeater>,
+    pub heater: BTreeMap<String, crate::model::cabin::CabinHeater>,
     /// Scenario axes: `strategy` and any `stations.<field>`.
     #[serde(default)]
     pub axes: BTreeMap<String, toml::Value>,
@@ -283,7 +283,7 @@ impl ChargingSpec {
             }
         }
         for (class, h) in &self.heater {
-            if *h == crate::model::accessories::CabinHeater::Coolant {
+            if *h == crate::model::cabin::CabinHeater::Coolant {
                 return Err(err(
                     class,
                     format!("heater of class {class}: allowed: ptc, heat_pump"),

@@ -2,7 +2,7 @@
 //! **Extension** cabin climate model that replaces the air-conditioning line
 //! (its thermal node and heaters: [`super::cabin`], MODEL.md §16.1).
 
-use super::cabin::{CabinModel, CabinState, CabinStep};
+use super::cabin::{CabinModel, CabinParams, CabinState, CabinStep};
 use super::ParamError;
 use serde::{Deserialize, Serialize};
 
@@ -44,147 +44,6 @@ pub struct AccessoryParams {
 
 fn is_zero(x: &f64) -> bool {
     *x == 0.0
-}
-
-/// How the cabin is heated (extension).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CabinHeater {
-    /// Resistive PTC heater, COP 1.
-    Ptc,
-    /// Heat pump: COP linear from 1.5 at −10 °C to 3.0 at +10 °C, clamped,
-    /// up to its capacity (MODEL.md §16.1); off below −15 °C, where the
-    /// supplementary heater (`heater_kw`) heats.
-    HeatPump,
-    /// The engine's coolant (MODEL.md §13.4, CNG drive only): the heat is
-    /// the engine's waste heat, no electrical power; the blower stays.
-    Coolant,
-}
-
-/// **Extension:** cabin climate parameters (`[cabin]`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CabinParams {
-    /// Heat transfer coefficient of the cabin, W/K (car 100, truck cab 150).
-    pub ua_wpk: f64,
-    /// Heating set point, °C (20): heating runs below it.
-    pub heating_setpoint_c: f64,
-    /// Cooling runs above this ambient temperature, °C (24).
-    pub cooling_above_c: f64,
-    /// Cooling set point, °C (22).
-    pub cooling_setpoint_c: f64,
-    /// Solar gain while cooling, kW (0.3).
-    pub solar_gain_kw: f64,
-    /// Cooling COP (2.5).
-    pub cooling_cop: f64,
-    /// Blower power whenever heating or cooling runs, kW (0.15).
-    pub blower_kw: f64,
-    /// Heater type (`ptc` default, or `heat_pump`).
-    pub heater: CabinHeater,
-    /// Recirculation share r of the blower's air, 0…1 (MODEL.md §16.1;
-    /// default 0: outside air, as manual systems and §8's steady model).
-    #[serde(default)]
-    pub recirculation: f64,
-    /// Share of `ua_wpk` that is fresh-air ventilation ṁ_air·c_p at r = 0,
-    /// the rest being the shell's conduction (**Decision** MODEL.md §16.1:
-    /// 0.5, range 0.3–0.7; UA_shell + ṁ_air·c_p = `ua_wpk` keeps §8's
-    /// steady state at r = 0).
-    #[serde(default = "default_ventilation_share")]
-    pub ventilation_share: f64,
-    /// Heat capacity of the cabin node (air, seats, trim), kJ/K (default
-    /// `ua_wpk` × 1000 s: 100 kJ/K for the car's 100 W/K, the worked case
-    /// of MODEL.md §16.5; **Decision**, range 50–200 kJ/K for a car).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub capacity_kj_per_k: Option<f64>,
-    /// Occupants, each 0.1 kW of heat (MODEL.md §16.1; default 1, the
-    /// driver; benches: the driver).
-    #[serde(default = "default_occupants")]
-    pub occupants: f64,
-    /// Capacity of the PTC heater (or the heat pump's supplementary
-    /// heater), kW (**Decision** MODEL.md §16.1: 6 car, 8 truck cab;
-    /// `0`: a heat pump without cabin PTC).
-    #[serde(default = "default_heater_kw")]
-    pub heater_kw: f64,
-    /// Heat pump's heating capacity at a source of +10 °C and above, kW;
-    /// half of it at −15 °C, linear between (**Decision** MODEL.md §16.1: 5
-    /// for a car).
-    #[serde(default = "default_heat_pump_kw")]
-    pub heat_pump_kw: f64,
-    /// The heat pump draws on the drive's coolant loop (MODEL.md §16.1).
-    #[serde(default)]
-    pub waste_heat: bool,
-    /// Heat capacity of the drive-coolant node, kJ/K (**Decision** §16.1:
-    /// 20 for a car, until sourced).
-    #[serde(default = "default_drive_capacity")]
-    pub drive_capacity_kj_per_k: f64,
-    /// Conductance of the drive-coolant node to ambient, W/K (**Decision**
-    /// §16.1: 15 for a car, until sourced).
-    #[serde(default = "default_drive_conductance")]
-    pub drive_conductance_wpk: f64,
-}
-
-fn default_ventilation_share() -> f64 {
-    0.5
-}
-fn default_occupants() -> f64 {
-    1.0
-}
-fn default_heater_kw() -> f64 {
-    6.0
-}
-fn default_heat_pump_kw() -> f64 {
-    5.0
-}
-fn default_drive_capacity() -> f64 {
-    20.0
-}
-fn default_drive_conductance() -> f64 {
-    15.0
-}
-
-impl CabinHeater {
-    /// Name as in vehicle files.
-    pub fn name(self) -> &'static str {
-        match self {
-            CabinHeater::Ptc => "ptc",
-            CabinHeater::HeatPump => "heat_pump",
-            CabinHeater::Coolant => "coolant",
-        }
-    }
-}
-
-impl CabinParams {
-    /// A car's cabin: §8's car values (UA 100 W/K, heating to 20 °C,
-    /// cooling above 24 °C to 22 °C, 0.3 kW solar gain while cooling, COP
-    /// 2.5, blower 0.15 kW) with `heater` and §16.1's defaults (outside air,
-    /// one occupant, 6 kW PTC, a 5 kW heat pump, no waste heat).
-    pub fn car(heater: CabinHeater) -> Self {
-        Self {
-            ua_wpk: 100.0,
-            heating_setpoint_c: 20.0,
-            cooling_above_c: 24.0,
-            cooling_setpoint_c: 22.0,
-            solar_gain_kw: 0.3,
-            cooling_cop: 2.5,
-            blower_kw: 0.15,
-            heater,
-            recirculation: 0.0,
-            ventilation_share: default_ventilation_share(),
-            capacity_kj_per_k: None,
-            occupants: default_occupants(),
-            heater_kw: default_heater_kw(),
-            heat_pump_kw: default_heat_pump_kw(),
-            waste_heat: false,
-            drive_capacity_kj_per_k: default_drive_capacity(),
-            drive_conductance_wpk: default_drive_conductance(),
-        }
-    }
-
-    /// The cabin node's heat capacity, kJ/K: `capacity_kj_per_k`, or
-    /// `ua_wpk` × 1000 s.
-    pub fn cabin_capacity_kj_per_k(&self) -> f64 {
-        self.capacity_kj_per_k.unwrap_or(self.ua_wpk)
-    }
 }
 
 /// Accessory loads of one step, W (all DC loads on the battery).
@@ -268,17 +127,6 @@ pub fn ac_scale(ambient_c: f64) -> f64 {
 #[inline]
 pub fn seat_scale(ambient_c: f64) -> f64 {
     (1.0 - ambient_c * (1.0 / 25.0)).clamp(0.0, 1.0)
-}
-
-/// Heat-pump COP at ambient temperature: linear 1.5 at −10 °C to 3.0 at
-/// +10 °C, clamped to that range; 1 (PTC) below −15 °C.
-#[inline]
-pub fn heat_pump_cop(ambient_c: f64) -> f64 {
-    if ambient_c < -15.0 {
-        1.0
-    } else {
-        (1.5 + 1.5 * (ambient_c + 10.0) / 20.0).clamp(1.5, 3.0)
-    }
 }
 
 impl Accessories {
@@ -498,6 +346,7 @@ impl LinearLoads {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::cabin::CabinHeater;
     use approx::assert_relative_eq;
 
     fn truck() -> AccessoryParams {
@@ -613,10 +462,6 @@ mod tests {
         assert_relative_eq!(seat_scale(-5.0), 1.0);
         assert_relative_eq!(seat_scale(12.5), 0.5);
         assert_relative_eq!(seat_scale(30.0), 0.0);
-        assert_relative_eq!(heat_pump_cop(-20.0), 1.0);
-        assert_relative_eq!(heat_pump_cop(-12.0), 1.5);
-        assert_relative_eq!(heat_pump_cop(0.0), 2.25);
-        assert_relative_eq!(heat_pump_cop(15.0), 3.0);
     }
 
     #[test]

@@ -1,7 +1,6 @@
 //! The reference checks of MODEL.md §16.5 and the cabin's properties.
 
 use super::*;
-use crate::model::accessories::CabinParams;
 use approx::assert_relative_eq;
 
 /// The car's cabin of §8 (UA 100 W/K) with `heater`, no occupants.
@@ -214,4 +213,14 @@ fn heat_pump_capacity_law() {
     assert_relative_eq!(heat_pump_capacity_w(5000.0, -15.0), 2500.0);
     assert_relative_eq!(heat_pump_capacity_w(5000.0, -2.5), 3750.0);
     assert_eq!(heat_pump_capacity_w(5000.0, -15.1), 0.0);
+}
+
+/// §8's COP law (MODEL.md §16.1 keeps it until a measured law is sourced):
+/// 1.5 at −10 °C to 3.0 at +10 °C, clamped; 1 (PTC) below −15 °C.
+#[test]
+fn heat_pump_cop_follows_section_8() {
+    assert_relative_eq!(heat_pump_cop(-20.0), 1.0);
+    assert_relative_eq!(heat_pump_cop(-12.0), 1.5);
+    assert_relative_eq!(heat_pump_cop(0.0), 2.25);
+    assert_relative_eq!(heat_pump_cop(15.0), 3.0);
 }

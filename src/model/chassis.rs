@@ -2,7 +2,8 @@
 //! load, tires, driveline, accessories and cabin, validated with the
 //! vehicle (`vehicle`). Pure data.
 
-use super::accessories::{Accessories, AccessoryParams, CabinParams};
+use super::accessories::{Accessories, AccessoryParams};
+use super::cabin::CabinParams;
 use super::components::ComponentSet;
 use super::driveline::Driveline;
 use super::forces::CoastDown;

@@ -14,7 +14,6 @@ pub mod chassis;
 mod class_checks;
 pub mod components;
 pub mod datasheet;
-mod datasheet_rules;
 pub mod datasheet_template;
 pub mod drive;
 pub mod driveline;

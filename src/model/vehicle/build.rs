@@ -3,8 +3,9 @@
 
 use super::spec::{BodyParams, DriveSpec, VehicleSpec};
 use super::{accessory_models, preset_spec, Chassis, DriveParams, Tire, Vehicle};
-use crate::model::accessories::{Accessories, AccessoryParams, CabinHeater};
+use crate::model::accessories::{Accessories, AccessoryParams};
 use crate::model::battery::Battery;
+use crate::model::cabin::CabinHeater;
 use crate::model::components::PAPER_CHARGER_EFFICIENCY;
 use crate::model::drive::bev::BevParams;
 use crate::model::drive::cng::{Cng, CngSpec};

@@ -19,8 +19,9 @@ pub use spec::{
     TireParams, VehicleSpec,
 };
 
-use super::accessories::{Accessories, AccessoryParams, CabinHeater, CabinParams};
+use super::accessories::{Accessories, AccessoryParams};
 use super::battery::Battery;
+use super::cabin::{CabinHeater, CabinParams};
 pub use super::chassis::{Chassis, Tire};
 pub use super::drive::DriveKind;
 

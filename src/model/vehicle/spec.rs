@@ -1,8 +1,9 @@
 //! The vehicle file as serde reads it: sections, each with its units and
 //! the presets' values (MODEL.md §13.2). Validation is `build`'s.
 
-use crate::model::accessories::{AccessoryParams, CabinParams};
+use crate::model::accessories::AccessoryParams;
 use crate::model::battery::BatteryParams;
+use crate::model::cabin::CabinParams;
 use crate::model::calibration::CalibrationParams;
 use crate::model::components::{ComponentSet, RegenRule};
 use crate::model::drive::cng::CngSpec;

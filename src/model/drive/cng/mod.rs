@@ -9,7 +9,7 @@
 //!   and brakes, `friction_brake_w = −P_wheel`).
 //! - The DC loads the loop hands it (§8 accessories; the cabin heater is
 //!   the coolant's with the cabin-climate extension, see
-//!   [`crate::model::accessories::CabinHeater::Coolant`]) run through the
+//!   [`crate::model::cabin::CabinHeater::Coolant`]) run through the
 //!   alternator at `η_alt`.
 //! - No battery: the battery draws are zero and there is nothing to heat.
 //!

@@ -6,14 +6,16 @@
 //! `[road_load]`, or `[body]` with `datasheet.rolling_resistance`) in place
 //! of the full component sections. Pure: parsing takes a TOML tree.
 
-use super::accessories::CabinHeater;
+mod rules;
+
+use super::cabin::CabinHeater;
 use super::components::{ComponentSet, RegenRule};
-use super::datasheet_rules::{self as rules, positive, Origins};
 use super::modern2022b::Semiconductor;
 use super::vehicle::{
     BodyParams, ChargingParams, DriveSpec, MassParams, RoadLoadParams, VehicleSpec,
 };
 use super::ParamError;
+use rules::{positive, Origins};
 use serde::{Deserialize, Serialize};
 
 /// Which axles a motor drives (`fwd`, `rwd`, `awd`; EPA's 4WD and part-time
@@ -203,7 +205,7 @@ impl DataSheetFile {
     }
 
     /// Derives the complete vehicle (MODEL.md §14.3): each rule of
-    /// of `datasheet_rules.rs` in turn, each value's origin noted.
+    /// of `rules.rs` in turn, each value's origin noted.
     pub fn derive(&self) -> Result<Derived, ParamError> {
         let d = &self.datasheet;
         let set = self.component_set;

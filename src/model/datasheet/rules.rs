@@ -1,22 +1,23 @@
 //! The derivation rules of MODEL.md §14.3, one function each, in the order
-//! [`super::datasheet::DataSheetFile::derive`] applies them: each takes the
+//! [`super::DataSheetFile::derive`] applies them: each takes the
 //! data sheet and what the rules before it gave, returns its part of the
 //! vehicle and notes where every value came from. Pure.
 
-use super::accessories::{AccessoryParams, CabinHeater, CabinParams};
-use super::battery::{BatteryParams, VoltageParams};
-use super::components::{
+use super::{tire_radius_m, DataSheet, DrivenAxles};
+use crate::model::accessories::AccessoryParams;
+use crate::model::battery::{BatteryParams, VoltageParams};
+use crate::model::cabin::{CabinHeater, CabinParams};
+use crate::model::components::{
     rotating_mass_factor, ComponentSet, MotorLosses, MODERN_BASE_LOAD_KW,
     MODERN_BATTERY_EFFICIENCY, MODERN_CHARGER_EFFICIENCY, MODERN_DRIVELINE_EFFICIENCY,
     MODERN_INVERTER_EFFICIENCY, MODERN_MESH_EFFICIENCY, PAPER_CHARGER_EFFICIENCY,
 };
-use super::datasheet::{tire_radius_m, DataSheet, DrivenAxles};
-use super::driveline::DrivelineParams;
-use super::inverter::InverterParams;
-use super::modern2022b::{self as m22b, Semiconductor};
-use super::motor::{LossModel, MotorParams};
-use super::vehicle::{BodyParams, RoadLoadParams, TireParams, LOADED_VEHICLE_EXTRA_KG};
-use super::ParamError;
+use crate::model::driveline::DrivelineParams;
+use crate::model::inverter::InverterParams;
+use crate::model::modern2022b::{self as m22b, Semiconductor};
+use crate::model::motor::{LossModel, MotorParams};
+use crate::model::vehicle::{BodyParams, RoadLoadParams, TireParams, LOADED_VEHICLE_EXTRA_KG};
+use crate::model::ParamError;
 
 /// Default dynamic wheel radius, m (**Decision** §14.3).
 const DEFAULT_WHEEL_RADIUS_M: f64 = 0.33;
