@@ -10,8 +10,9 @@
 //! consumption. Where no published measurement was read in this work the
 //! figure is marked **Decision** with its range.
 
-use super::components::{MotorLosses, MODERN_BASE_LOAD_KW};
+use super::components::MODERN_BASE_LOAD_KW;
 use super::inverter::CurrentLossParams;
+use super::motor::MotorLosses;
 use super::pack_resistance::ResistanceParams;
 use serde::{Deserialize, Serialize};
 

@@ -8,14 +8,14 @@ use crate::model::accessories::AccessoryParams;
 use crate::model::battery::{BatteryParams, VoltageParams};
 use crate::model::cabin::{CabinHeater, CabinParams};
 use crate::model::components::{
-    rotating_mass_factor, ComponentSet, MotorLosses, MODERN_BASE_LOAD_KW,
-    MODERN_BATTERY_EFFICIENCY, MODERN_CHARGER_EFFICIENCY, MODERN_DRIVELINE_EFFICIENCY,
-    MODERN_INVERTER_EFFICIENCY, MODERN_MESH_EFFICIENCY, PAPER_CHARGER_EFFICIENCY,
+    rotating_mass_factor, ComponentSet, MODERN_BASE_LOAD_KW, MODERN_BATTERY_EFFICIENCY,
+    MODERN_CHARGER_EFFICIENCY, MODERN_DRIVELINE_EFFICIENCY, MODERN_INVERTER_EFFICIENCY,
+    MODERN_MESH_EFFICIENCY, PAPER_CHARGER_EFFICIENCY,
 };
 use crate::model::driveline::DrivelineParams;
 use crate::model::inverter::InverterParams;
 use crate::model::modern2022b::{self as m22b, Semiconductor};
-use crate::model::motor::{LossModel, MotorParams};
+use crate::model::motor::{LossModel, MotorLosses, MotorParams};
 use crate::model::vehicle::{BodyParams, RoadLoadParams, TireParams, LOADED_VEHICLE_EXTRA_KG};
 use crate::model::ParamError;
 

@@ -12,6 +12,9 @@
 //! calls [`Motor::max_torque_nm`] and [`Motor::electrical_power_w`], which
 //! neither allocate nor fail.
 
+mod losses;
+
+pub use losses::MotorLosses;
 use nalgebra::{Matrix4, Matrix4x2};
 use serde::{Deserialize, Serialize};
 
@@ -81,7 +84,7 @@ pub struct MotorParams {
     /// `modern2022` component set) instead of fitted to the efficiency
     /// figures above, which then only describe the field. Default: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub losses: Option<super::components::MotorLosses>,
+    pub losses: Option<MotorLosses>,
 }
 
 impl MotorParams {
