@@ -5,8 +5,9 @@
 use super::kernel::{Lane, Plant, RouteSums};
 use super::summary::TripSummary;
 use super::Heat;
-use crate::model::drive::summary::{BatteryPart, DriveSummary, TripEnd, WallPart};
+use crate::model::drive::summary::{BatteryPart, TripEnd, WallPart};
 use crate::model::drive::Drive;
+use crate::model::drive::DriveSummary;
 use crate::model::epa;
 use crate::sim::summary::{CabinSummary, CngSummary, FcevSummary};
 use crate::sim::Route;

@@ -24,7 +24,7 @@
 //! 3. [`Drive::step`] takes the chosen step from the state: the draws on
 //!    the stores, the split of the carrier energy, and the next state;
 //! 4. at the end, [`Drive::summary`] reports the drive's own part of the
-//!    summary ([`summary::DriveSummary`]).
+//!    summary ([`DriveSummary`]).
 //!
 //! A drive whose stores can bound a step (a battery's power limits) may
 //! also implement [`SharedPass`], which lets several heating candidates of
@@ -47,9 +47,11 @@ pub mod fcev;
 
 pub mod summary;
 
+use cng::CngSummary;
+use fcev::FcevSummary;
 use serde::{Deserialize, Serialize};
 use std::fmt::Debug;
-use summary::{DriveSummary, TripEnd};
+use summary::{BatteryPart, TripEnd, WallPart};
 
 /// A drive technology (MODEL.md §13.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
@@ -384,4 +386,51 @@ pub struct StepInput {
     pub aux_w: f64,
     /// Ambient temperature at mid-step, °C.
     pub ambient_c: f64,
+}
+
+/// What a drive reports of its stores.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DriveSummary {
+    /// Battery-electric: the traction battery and the wall.
+    Bev {
+        /// The traction battery.
+        battery: BatteryPart,
+        /// The wall-side figures.
+        wall: WallPart,
+    },
+    /// Fuel-cell electric: the buffer and the hydrogen.
+    Fcev {
+        /// The buffer battery.
+        buffer: BatteryPart,
+        /// The corrected hydrogen at its LHV per 100 km, kWh/100 km.
+        consumption_kwh_per_100km: f64,
+        /// The corrected hydrogen at its LHV per km, MJ/km.
+        tank_to_wheel_mj_per_km: f64,
+        /// Usable hydrogen / corrected hydrogen per km, km.
+        range_km: f64,
+        /// The fuel cell's own figures.
+        fcev: FcevSummary,
+    },
+    /// CNG: the tank (no battery, no recuperation).
+    Cng {
+        /// The fuel at its LHV per 100 km, kWh/100 km.
+        consumption_kwh_per_100km: f64,
+        /// The usable gas at its LHV, kWh.
+        usable_kwh: f64,
+        /// Usable gas / gas per km, km.
+        range_km: f64,
+        /// The engine's and tank's own figures.
+        cng: CngSummary,
+    },
+}
+
+impl DriveSummary {
+    /// The drive's battery, if it has one.
+    pub fn battery(&self) -> Option<&BatteryPart> {
+        match self {
+            DriveSummary::Bev { battery, .. } => Some(battery),
+            DriveSummary::Fcev { buffer, .. } => Some(buffer),
+            DriveSummary::Cng { .. } => None,
+        }
+    }
 }

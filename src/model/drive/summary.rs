@@ -1,11 +1,9 @@
 //! A drive's part of the trip summary (MODEL.md §12, §13.6): what the loop
 //! hands a drive when the trip has ended ([`TripEnd`]) and what the drive
-//! reports of its own stores ([`DriveSummary`]). Each drive computes only
+//! reports of its own stores ([`super::DriveSummary`]) is built of. Each drive computes only
 //! what it has; the summary row (`sim::summary`) writes the rest as "no
 //! value".
 
-use super::cng::CngSummary;
-use super::fcev::FcevSummary;
 use crate::model::battery::{Battery, BatteryState};
 use crate::model::epa;
 
@@ -104,51 +102,4 @@ pub struct WallPart {
     pub mpge: f64,
     /// Its label value on a label cycle, 0 elsewhere.
     pub label_mpge: f64,
-}
-
-/// What a drive reports of its stores.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum DriveSummary {
-    /// Battery-electric: the traction battery and the wall.
-    Bev {
-        /// The traction battery.
-        battery: BatteryPart,
-        /// The wall-side figures.
-        wall: WallPart,
-    },
-    /// Fuel-cell electric: the buffer and the hydrogen.
-    Fcev {
-        /// The buffer battery.
-        buffer: BatteryPart,
-        /// The corrected hydrogen at its LHV per 100 km, kWh/100 km.
-        consumption_kwh_per_100km: f64,
-        /// The corrected hydrogen at its LHV per km, MJ/km.
-        tank_to_wheel_mj_per_km: f64,
-        /// Usable hydrogen / corrected hydrogen per km, km.
-        range_km: f64,
-        /// The fuel cell's own figures.
-        fcev: FcevSummary,
-    },
-    /// CNG: the tank (no battery, no recuperation).
-    Cng {
-        /// The fuel at its LHV per 100 km, kWh/100 km.
-        consumption_kwh_per_100km: f64,
-        /// The usable gas at its LHV, kWh.
-        usable_kwh: f64,
-        /// Usable gas / gas per km, km.
-        range_km: f64,
-        /// The engine's and tank's own figures.
-        cng: CngSummary,
-    },
-}
-
-impl DriveSummary {
-    /// The drive's battery, if it has one.
-    pub fn battery(&self) -> Option<&BatteryPart> {
-        match self {
-            DriveSummary::Bev { battery, .. } => Some(battery),
-            DriveSummary::Fcev { buffer, .. } => Some(buffer),
-            DriveSummary::Cng { .. } => None,
-        }
-    }
 }

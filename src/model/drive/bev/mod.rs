@@ -10,7 +10,8 @@
 use super::electric::{
     BatteryRecord, DcSupply, ElectricDrive, ElectricOut, ElectricParams, Traction, TractionRecord,
 };
-use super::summary::{BatteryPart, DriveSummary, TripEnd, WallPart};
+use super::summary::{BatteryPart, TripEnd, WallPart};
+use super::DriveSummary;
 use super::{Departure, DriveKind, DriveRecord, StartDraw, StepInput, StepOutput, StoreEmpty};
 use crate::model::battery::{Battery, BatteryState, BatteryStepper};
 use crate::model::chassis::Chassis;

@@ -29,7 +29,8 @@ pub use params::{
     EngineMode, PRESET_CLASSES,
 };
 
-use super::summary::{DriveSummary, TripEnd};
+use super::summary::TripEnd;
+use super::DriveSummary;
 use super::{
     Departure, Drive, DriveKind, DriveRecord, StartDraw, StepInput, StepOutput, StoreEmpty, Wheel,
     WheelSlope,

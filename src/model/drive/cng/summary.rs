@@ -2,7 +2,8 @@
 //! fuel, the engine's sums and the time in each gear.
 
 use super::{Cng, CngDrive, CngState};
-use crate::model::drive::summary::{DriveSummary, TripEnd, J_PER_KWH};
+use crate::model::drive::summary::{TripEnd, J_PER_KWH};
+use crate::model::drive::DriveSummary;
 use serde::Serialize;
 
 /// What a CNG trip adds to the summary (MODEL.md §13.4, §13.6); its

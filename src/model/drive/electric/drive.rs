@@ -5,7 +5,8 @@
 //! its step, its summary part and its record columns.
 
 use super::{Bound, ElectricEval, ElectricOut, Traction, TractionRecord, ALL_BOUNDS, DRIVE_BOUNDS};
-use crate::model::drive::summary::{DriveSummary, TripEnd};
+use crate::model::drive::summary::TripEnd;
+use crate::model::drive::DriveSummary;
 use crate::model::drive::{
     Departure, Drive, DriveKind, DriveRecord, SharedPass, StartDraw, StepInput, StepOutput,
     StoreEmpty, Wheel, WheelSlope,

@@ -13,7 +13,8 @@
 use super::electric::{
     BatteryRecord, DcSupply, ElectricDrive, ElectricOut, ElectricParams, Traction, TractionRecord,
 };
-use super::summary::{DriveSummary, TripEnd};
+use super::summary::TripEnd;
+use super::DriveSummary;
 use super::{Departure, DriveKind, DriveRecord, StartDraw, StepInput, StepOutput, StoreEmpty};
 
 mod summary;

@@ -3,7 +3,8 @@
 //! the buffer's figures.
 
 use super::FuelCellSupply;
-use crate::model::drive::summary::{BatteryPart, DriveSummary, TripEnd, J_PER_KWH};
+use crate::model::drive::summary::{BatteryPart, TripEnd, J_PER_KWH};
+use crate::model::drive::DriveSummary;
 use serde::Serialize;
 
 use super::FcevState;
